@@ -1,9 +1,12 @@
 # SPDX-License-Identifier: Apache-2.0
 # The firmware application on the board's Linux (the composition root):
+#   vsa::app_lcm  the operator link over LCM: telemetry/event structs, channels, translators (lcm/)
 #   vsa::app      the fixed-rate loop, the LCM helper threads, the HAL backend registry
 #   vsa_firmware  the program
+# The HAL backends are linked privately, for the registry alone (--hal sim|can).
 include(VsaLcm)
 find_package(Threads REQUIRED)
+add_subdirectory(lcm)
 
 add_library(vsa_app
   src/app_options.cpp
@@ -13,8 +16,8 @@ add_library(vsa_app
   src/realtime.cpp)
 add_library(vsa::app ALIAS vsa_app)
 target_include_directories(vsa_app PUBLIC include)
-target_link_libraries(vsa_app PUBLIC vsa::control vsa::hal_sim vsa::lcm_bridge Threads::Threads
-                              PRIVATE vsa::warnings)
+target_link_libraries(vsa_app PUBLIC vsa::control vsa::hal_interface vsa::app_lcm vsa::rt Threads::Threads
+                              PRIVATE vsa::hal_sim vsa::warnings)
 # The socketcan backend joins the registry when its folder is in the tree (hal/ is configured
 # after firmware/, so test for the folder, not the target).
 if(EXISTS "${PROJECT_SOURCE_DIR}/hal/socketcan/CMakeLists.txt")
@@ -23,9 +26,5 @@ if(EXISTS "${PROJECT_SOURCE_DIR}/hal/socketcan/CMakeLists.txt")
 endif()
 
 add_executable(vsa_firmware src/main.cpp)
-target_link_libraries(vsa_firmware PRIVATE vsa::app vsa::config_file vsa::spring vsa::spring_table_data
+target_link_libraries(vsa_firmware PRIVATE vsa::app vsa::config_yaml vsa::spring vsa::spring_table_data
                                            vsa::warnings)
-
-if(VSA_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
-endif()

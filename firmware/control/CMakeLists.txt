@@ -17,9 +17,5 @@ add_library(vsa_control
   src/setpoint_shaper.cpp)
 add_library(vsa::control ALIAS vsa_control)
 target_include_directories(vsa_control PUBLIC include)
-target_link_libraries(vsa_control PUBLIC vsa::config vsa::spring vsa::hal_interface Eigen3::Eigen
+target_link_libraries(vsa_control PUBLIC vsa::config vsa::spring Eigen3::Eigen
                                   PRIVATE vsa::core_flags vsa::warnings)
-
-if(VSA_BUILD_BENCHMARKS)
-  add_subdirectory(bench)
-endif()

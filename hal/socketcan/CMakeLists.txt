@@ -10,11 +10,11 @@ target_link_libraries(vsa_can_codec PUBLIC vsa::config PRIVATE vsa::warnings vsa
 
 add_library(vsa_odrive_master src/odrive_master.cpp)
 add_library(vsa::odrive_master ALIAS vsa_odrive_master)
-target_link_libraries(vsa_odrive_master PUBLIC vsa::can_codec vsa::hal_interface PRIVATE vsa::warnings vsa::core_flags)
+target_link_libraries(vsa_odrive_master PUBLIC vsa::can_codec vsa::control PRIVATE vsa::warnings vsa::core_flags)
 
 add_library(vsa_hal_socketcan src/can_socket.cpp src/socketcan_hal.cpp src/can_bus_config_file.cpp)
 add_library(vsa::hal_socketcan ALIAS vsa_hal_socketcan)
-target_link_libraries(vsa_hal_socketcan PUBLIC vsa::odrive_master PRIVATE vsa::config_file vsa::warnings)
+target_link_libraries(vsa_hal_socketcan PUBLIC vsa::odrive_master vsa::hal_interface PRIVATE vsa::rt vsa::config_yaml vsa::warnings)
 
 # Our codec on the command line: the DBC test's way into our bytes.
 add_executable(vsa_can_codec_tool tools/can_codec_tool.cpp)

@@ -10,3 +10,5 @@ vsa_lcm_types(vsa_lcmtypes PACKAGE vsa_lcm FILES
   telemetry_t.lcm
   event_t.lcm)
 add_library(vsa::lcmtypes ALIAS vsa_lcmtypes)
+# Beside the types: the LCM network every program joins by default (vsa/lcmtypes/default_url.h).
+target_include_directories(vsa_lcmtypes INTERFACE include)

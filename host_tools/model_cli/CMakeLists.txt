@@ -2,4 +2,4 @@
 # vsa_model: the spring model CLI (host_tools/vsa model ...).
 add_executable(vsa_model main.cpp cli_args.cpp output.cpp)
 target_link_libraries(vsa_model PRIVATE vsa::elastica vsa::spring vsa::spring_table_data
-                                        vsa::config_file vsa::warnings)
+                                        vsa::config_yaml vsa::warnings)

@@ -6,7 +6,7 @@
 
 #include "cli_args.h"
 #include "output.h"
-#include "vsa/config/config_file.h"
+#include "vsa/config_yaml/config_file.h"
 #include "vsa/sim/cantilever.h"
 #include "vsa/sim/elastica_spring_model.h"
 #include "vsa/spring/default_spring_table.h"

@@ -8,4 +8,4 @@ target_include_directories(vsa_spring_table_builder PUBLIC include)
 target_link_libraries(vsa_spring_table_builder PUBLIC vsa::spring PRIVATE vsa::elastica vsa::warnings)
 
 add_executable(vsa_table_gen src/main.cpp)
-target_link_libraries(vsa_table_gen PRIVATE vsa::spring_table_builder vsa::config_file vsa::warnings)
+target_link_libraries(vsa_table_gen PRIVATE vsa::spring_table_builder vsa::config_yaml vsa::warnings)

@@ -5,9 +5,10 @@
 add_library(vsa_odrive_emulator src/odrive_axis_emulator.cpp src/drive_bank.cpp src/control_line.cpp)
 add_library(vsa::odrive_emulator ALIAS vsa_odrive_emulator)
 target_include_directories(vsa_odrive_emulator PUBLIC include)
-target_link_libraries(vsa_odrive_emulator PUBLIC vsa::can_codec vsa::hal_interface PRIVATE vsa::warnings)
+# The drives drive the plant through its own ports (vsa/sim/plant_io.h).
+target_link_libraries(vsa_odrive_emulator PUBLIC vsa::can_codec vsa::plant PRIVATE vsa::warnings)
 
 add_executable(vsa_can_drives src/main.cpp)
-target_link_libraries(vsa_can_drives PRIVATE vsa::odrive_emulator vsa::hal_socketcan vsa::plant vsa::plant_config
-                                             vsa::config_file vsa::warnings)
+target_link_libraries(vsa_can_drives PRIVATE vsa::odrive_emulator vsa::hal_socketcan vsa::rt vsa::plant vsa::plant_config
+                                             vsa::config_yaml vsa::warnings)
 target_compile_definitions(vsa_can_drives PRIVATE VSA_CONFIG_DIR="${PROJECT_SOURCE_DIR}/host_tools/config")

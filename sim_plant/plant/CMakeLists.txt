@@ -15,7 +15,7 @@ add_library(vsa_plant
   src/torque_drive.cpp)
 add_library(vsa::plant ALIAS vsa_plant)
 target_include_directories(vsa_plant PUBLIC include)
-target_link_libraries(vsa_plant PUBLIC vsa::config vsa::spring vsa::hal_interface Eigen3::Eigen
+target_link_libraries(vsa_plant PUBLIC vsa::config vsa::spring Eigen3::Eigen
                                 PRIVATE vsa::warnings)
 
 # The truth is the elastica (sim_plant/spring, another folder's library). Without it the plant
@@ -30,7 +30,7 @@ endif()
 add_library(vsa_plant_config src/plant_config_file.cpp)
 add_library(vsa::plant_config ALIAS vsa_plant_config)
 target_include_directories(vsa_plant_config PUBLIC include)
-target_link_libraries(vsa_plant_config PUBLIC vsa::plant vsa::config_file PRIVATE vsa::warnings)
+target_link_libraries(vsa_plant_config PUBLIC vsa::plant vsa::config_yaml PRIVATE vsa::warnings)
 
 if(VSA_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -2,7 +2,8 @@
 #pragma once
 
 // The real controller against the real plant in one process, in lockstep, no LCM:
-//   feedback = plant.Sense(); command = dut.Update(feedback, dt); plant.Step(dt, command).
+//   feedback = plant.Sense(); command = dut.Update(feedback, dt); plant.Step(dt, command),
+// through vsa/sim/hal_link.h (the front ends' translation, without a bus).
 // The product's actuator (host_tools/config/default_actuator.yaml), the firmware's generated spring
 // table as the estimate, the elastica as the plant's truth, the encoders quantised and seeded noise
 // on: the same numbers every run.
@@ -13,7 +14,8 @@
 #include <memory>
 #include <string>
 
-#include "vsa/config/config_file.h"
+#include "vsa/sim/hal_link.h"
+#include "vsa/config_yaml/config_file.h"
 #include "vsa/control/controller.h"
 #include "vsa/sim/plant.h"
 #include "vsa/sim/plant_spring_factory.h"
@@ -51,14 +53,14 @@ class ClosedLoopRig {
                          const sim::PlantSimConfig& sim = NoisySimConfig())
       : actuator_(actuator), sim_(sim), truth_(MakeTruth()), plant_(actuator_, sim_, *truth_),
         table_(DefaultSpringTableData()), dut_(actuator_, table_) {
-    feedback_ = plant_.Sense();
+    feedback_ = sim::ToFeedback(plant_.Sense());
   }
 
   /// One lockstep cycle; returns what the controller commanded.
   MotorCommand Cycle() {
     last_ = dut_.Update(feedback_, kDt_s);
-    plant_.Step(kDt_s, last_);
-    feedback_ = plant_.Sense();
+    plant_.Step(kDt_s, sim::ToDriveInput(last_));
+    feedback_ = sim::ToFeedback(plant_.Sense());
     return last_;
   }
   /// Runs for `seconds`, re-sending the last command every 0.1 s (the operator's heartbeat) unless

@@ -23,7 +23,7 @@ TEST(SafetyTest, ThePlantStoppingFaultsWithinThreeCyclesWithZeroTorque) {
   ASSERT_TRUE(out.enable);
   int cycles = 0;
   while (cycles < 10 && (rig.status().faults & kFaultFeedbackTimeout) == 0) {
-    out = rig.dut_.Update(rig.plant_.Sense(), testing::ClosedLoopRig::kDt_s);
+    out = rig.dut_.Update(sim::ToFeedback(rig.plant_.Sense()), testing::ClosedLoopRig::kDt_s);
     ++cycles;
   }
   EXPECT_LE(cycles, 3);

@@ -4,7 +4,7 @@
 #   lcm_<scenario>       vsa_firmware and vsa_sim_plant as processes over udpm, each scenario in a
 #                        private network namespace of its own (lcm_scenarios.py)
 vsa_add_gtest(lcm_loop_test SOURCES lcm_loop_test.cpp ../hal/sim/alloc_counter.cpp
-              LIBS vsa::app vsa::plant_server vsa::plant_config vsa::config_file vsa::spring_table_data
+              LIBS vsa::app vsa::hal_sim vsa::plant_server vsa::plant_config vsa::config_yaml vsa::spring_table_data
               LABEL integration)
 target_include_directories(lcm_loop_test PRIVATE ../hal/sim)
 
@@ -21,4 +21,8 @@ if(Python3_Interpreter_FOUND)
       ENVIRONMENT
         "VSA_ROOT=${PROJECT_SOURCE_DIR};VSA_BUILD=${PROJECT_BINARY_DIR};PYTHONPATH=${PROJECT_SOURCE_DIR}/host_tools")
   endforeach()
+endif()
+
+if(VSA_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
 endif()

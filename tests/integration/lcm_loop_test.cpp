@@ -15,10 +15,10 @@
 #include "alloc_counter.h"
 #include "vsa/app/app_queues.h"
 #include "vsa/app/control_loop.h"
-#include "vsa/config/config_file.h"
+#include "vsa/config_yaml/config_file.h"
 #include "vsa/control/controller.h"
 #include "vsa/hal/sim_hal.h"
-#include "vsa/lcm_bridge/channels.h"
+#include "vsa/hal/sim/plant_wire.h"
 #include "vsa/plant_server/plant_server.h"
 #include "vsa/plant_server/plant_state_lcm.h"
 #include "vsa/sim/plant.h"
@@ -151,7 +151,7 @@ TEST_F(LcmLoopTest, RunHonoursTheCycleLimitInLockstep) {
 
 TEST_F(LcmLoopTest, PlantServerAnswersARepeatedCycleWithoutStepping) {
   const std::uint64_t steps = server_->stats().steps;
-  MotorCommand command{1.0, 0.0, true};
+  const sim::DriveInput command{1.0, 0.0, true};
   server_->Apply(command, 1);
   server_->Apply(command, 1);  // a resend: the firmware missed the answer
   server_->Apply(command, 2);
@@ -161,7 +161,7 @@ TEST_F(LcmLoopTest, PlantServerAnswersARepeatedCycleWithoutStepping) {
 }
 
 TEST_F(LcmLoopTest, PlantStateMessageCarriesTheTrueState) {
-  plant_->Step(0.01, MotorCommand{2.0, 0.01, true});
+  plant_->Step(0.01, sim::DriveInput{2.0, 0.01, true});
   const sim::PlantState& state = plant_->state();
   const vsa_lcm::plant_state_t message = plant_server::ToLcm(state, plant_->environment(), 10);
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(message.getEncodedSize()));

@@ -9,7 +9,7 @@ set(VSA_VCAN_OUT ${CMAKE_CURRENT_BINARY_DIR}/out)
 
 function(vsa_add_vcan_program name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE vsa::hal_socketcan vsa::warnings)
+  target_link_libraries(${name} PRIVATE vsa::hal_socketcan vsa::rt vsa::warnings)
   target_compile_definitions(${name} PRIVATE VSA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              VSA_BINARY_DIR="${PROJECT_BINARY_DIR}")
 endfunction()

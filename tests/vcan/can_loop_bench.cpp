@@ -19,6 +19,7 @@
 #include "vsa/hal/socketcan/can_bus_config_file.h"
 #include "vsa/hal/socketcan/can_socket.h"
 #include "vsa/hal/socketcan/socketcan_hal.h"
+#include "vsa/rt/clock.h"
 
 namespace {
 
@@ -82,12 +83,12 @@ int main(int argc, char** argv) {
   const std::uint64_t period_ns = rate_hz > 0.0 ? static_cast<std::uint64_t>(1e9 / rate_hz) : 0;
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
-  const std::uint64_t start_us = vsa::MonotonicNowUs();
+  const std::uint64_t start_us = vsa::rt::MonotonicUs();
   for (int i = 0; i < cycles; ++i) {
-    const std::uint64_t t0 = vsa::MonotonicNowUs();
+    const std::uint64_t t0 = vsa::rt::MonotonicUs();
     hal.Write(hold);
     hal.Read(&fb);
-    round_trip_us.push_back(static_cast<double>(vsa::MonotonicNowUs() - t0));
+    round_trip_us.push_back(static_cast<double>(vsa::rt::MonotonicUs() - t0));
     stale += (fb.health & vsa::kHealthFeedbackStale) != 0;
     unhealthy += fb.health != 0;
     health_seen |= fb.health;
@@ -98,7 +99,7 @@ int main(int argc, char** argv) {
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     }
   }
-  const double elapsed_s = static_cast<double>(vsa::MonotonicNowUs() - start_us) * 1e-6;
+  const double elapsed_s = static_cast<double>(vsa::rt::MonotonicUs() - start_us) * 1e-6;
   const vsa::SocketCanHalStats after = hal.stats();
   if (reenable) {  // the state requests of a re-enable, on the bus (for captures)
     hal.Write(vsa::MotorCommand{});

@@ -7,12 +7,12 @@
 #include <cerrno>
 #include <cmath>
 
-#include "vsa/lcm_bridge/clock.h"
+#include "vsa/rt/clock.h"
 
 namespace vsa::app {
 namespace {
 
-using lcm_bridge::MonotonicNs;
+using rt::MonotonicNs;
 
 double Seconds(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
 
@@ -114,7 +114,7 @@ void ControlLoop::RunRealtime(const std::atomic<bool>& stop) {
   std::int64_t deadline_ns = start_ns;
   std::int64_t last_wake_ns = start_ns - period_ns;
   while (!stop.load(std::memory_order_relaxed) && !LimitReached(Seconds(deadline_ns - start_ns))) {
-    const timespec wake = lcm_bridge::MonotonicTimespec(deadline_ns);
+    const timespec wake = rt::MonotonicTimespec(deadline_ns);
     if (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr) == EINTR) continue;
     const std::int64_t woke_ns = MonotonicNs();
     stats_.lateness_s = Seconds(std::max<std::int64_t>(0, woke_ns - deadline_ns));

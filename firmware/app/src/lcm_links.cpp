@@ -7,8 +7,8 @@
 #include <vsa_lcm/event_t.hpp>
 #include <vsa_lcm/telemetry_t.hpp>
 
-#include "vsa/lcm_bridge/channels.h"
-#include "vsa/lcm_bridge/translate.h"
+#include "vsa/app/lcm/channels.h"
+#include "vsa/app/lcm/translate.h"
 
 namespace vsa::app {
 namespace {

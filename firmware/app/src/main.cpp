@@ -16,10 +16,10 @@
 #include "vsa/app/hal_registry.h"
 #include "vsa/app/lcm_links.h"
 #include "vsa/app/realtime.h"
-#include "vsa/config/config_file.h"
+#include "vsa/config_yaml/config_file.h"
 #include "vsa/control/controller.h"
-#include "vsa/lcm_bridge/channels.h"
-#include "vsa/lcm_bridge/clock.h"
+#include "vsa/lcmtypes/default_url.h"
+#include "vsa/rt/clock.h"
 #include "vsa/spring/default_spring_table.h"
 #include "vsa/spring/spring_table.h"
 #include "vsa/spring/spring_table_check.h"
@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   const int decimation = app::TelemetryDecimation(config.control.rate_hz, telemetry_rate_hz, &error);
   if (decimation == 0) return Fail(error);
 
-  const std::string url = options.lcm_url.empty() ? lcm_bridge::kDefaultLcmUrl : options.lcm_url;
+  const std::string url = options.lcm_url.empty() ? kDefaultLcmUrl : options.lcm_url;
   app::HalArgs hal_args;
   hal_args.config = &config;
   hal_args.lcm_url = url;
@@ -121,9 +121,9 @@ int main(int argc, char** argv) {
                options.lockstep ? " (lockstep)" : "", config.control.rate_hz, telemetry_rate_hz, url.c_str(),
                app::Describe(realtime).c_str());
 
-  const std::int64_t start_ns = lcm_bridge::MonotonicNs();
+  const std::int64_t start_ns = rt::MonotonicNs();
   const std::uint64_t cycles = loop.Run(g_stop);
-  const double loop_s = 1e-9 * static_cast<double>(lcm_bridge::MonotonicNs() - start_ns);
+  const double loop_s = 1e-9 * static_cast<double>(rt::MonotonicNs() - start_ns);
 
   hal->Stop();
   receiver.Stop();

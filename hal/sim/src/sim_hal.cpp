@@ -8,14 +8,13 @@
 #include <vsa_lcm/motor_command_t.hpp>
 #include <vsa_lcm/plant_feedback_t.hpp>
 
-#include "vsa/lcm_bridge/channels.h"
-#include "vsa/lcm_bridge/clock.h"
-#include "vsa/lcm_bridge/translate.h"
+#include "vsa/hal/sim/plant_wire.h"
+#include "vsa/rt/clock.h"
 
 namespace vsa {
 namespace {
 
-using lcm_bridge::MonotonicNs;
+using rt::MonotonicNs;
 
 std::int64_t Ns(double seconds) { return static_cast<std::int64_t>(seconds * 1e9); }
 

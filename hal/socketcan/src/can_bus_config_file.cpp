@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "vsa/config/yaml_config.h"
+#include "vsa/config_yaml/yaml_config.h"
 
 namespace vsa {
 

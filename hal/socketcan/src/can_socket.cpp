@@ -31,12 +31,6 @@ CanErrorReport ClassifyErrorFrame(const CanFrame& frame) {
   return r;
 }
 
-std::uint64_t MonotonicNowUs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000u + static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
-}
-
 CanSocket::~CanSocket() { Close(); }
 
 void CanSocket::Close() {

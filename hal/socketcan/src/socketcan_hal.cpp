@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "vsa/hal/socketcan/can_bus_config_file.h"
+#include "vsa/rt/clock.h"
 
 namespace vsa {
 namespace {
@@ -59,11 +60,11 @@ bool SocketCanHal::Start(const char** reason) {
     *reason = reason_;
     return false;
   }
-  std::uint64_t now_us = MonotonicNowUs();
+  std::uint64_t now_us = rt::MonotonicUs();
   master_.BeginBringup(now_us);
   OdriveMaster::Frames frames;
   for (;;) {
-    now_us = MonotonicNowUs();
+    now_us = rt::MonotonicUs();
     Drain(now_us);
     frames.Clear();
     const OdriveMaster::BringupStatus status = master_.StepBringup(now_us, &frames);
@@ -82,14 +83,14 @@ bool SocketCanHal::Start(const char** reason) {
 }
 
 void SocketCanHal::Read(Feedback* feedback) {
-  std::uint64_t now_us = MonotonicNowUs();
+  std::uint64_t now_us = rt::MonotonicUs();
   const std::uint64_t deadline_us =
       now_us + static_cast<std::uint64_t>(config_.master.read_timeout_s * 1e6);
   for (;;) {
     Drain(now_us);
     if (master_.HaveFreshEstimates() || now_us >= deadline_us) break;
     socket_.WaitReadable(static_cast<std::int64_t>(deadline_us - now_us) * 1000);
-    now_us = MonotonicNowUs();
+    now_us = rt::MonotonicUs();
   }
   ++counters_.reads;
   if (!master_.HaveFreshEstimates()) ++counters_.stale_reads;
@@ -100,7 +101,7 @@ void SocketCanHal::Read(Feedback* feedback) {
 
 void SocketCanHal::Write(const MotorCommand& command) {
   OdriveMaster::Frames frames;
-  master_.Command(command, MonotonicNowUs(), &frames);
+  master_.Command(command, rt::MonotonicUs(), &frames);
   SendAll(frames);
 }
 

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "vsa/config/config_file.h"
+#include "vsa/config_yaml/config_file.h"
 #include "vsa/table_gen/spring_table_builder.h"
 
 namespace {

@@ -56,14 +56,14 @@ void DriveBank::Reset(std::uint64_t now_us) {
   next_tick_us_ = now_us + step_us_;
   next_encoder_us_ = now_us;
   next_torques_us_ = now_us;
-  const Feedback fb = plant_->Sense();
+  const sim::SensorReadings fb = plant_->Sense();
   nodes_[0].SetMeasurement(fb.motor1, fb.motor1_torque_Nm);
   nodes_[1].SetMeasurement(fb.motor2, fb.motor2_torque_Nm);
   nodes_[2].SetMeasurement(fb.link, 0.0);
 }
 
-MotorCommand DriveBank::Command() const {
-  MotorCommand command;
+sim::DriveInput DriveBank::Command() const {
+  sim::DriveInput command;
   command.motor1_torque_Nm = nodes_[0].torque_setpoint_Nm();
   command.motor2_torque_Nm = nodes_[1].torque_setpoint_Nm();
   command.enable = nodes_[0].closed_loop() || nodes_[1].closed_loop();
@@ -72,7 +72,7 @@ MotorCommand DriveBank::Command() const {
 
 void DriveBank::StepPlant(double dt_s) {
   plant_->Step(dt_s, Command());
-  const Feedback fb = plant_->Sense();
+  const sim::SensorReadings fb = plant_->Sense();
   nodes_[0].SetMeasurement(fb.motor1, fb.motor1_torque_Nm);
   nodes_[1].SetMeasurement(fb.motor2, fb.motor2_torque_Nm);
   nodes_[2].SetMeasurement(fb.link, 0.0);

@@ -17,9 +17,10 @@
 #include "vsa/can/can_bus_config.h"
 #include "vsa/can_drives/control_line.h"
 #include "vsa/can_drives/drive_bank.h"
-#include "vsa/config/config_file.h"
+#include "vsa/config_yaml/config_file.h"
 #include "vsa/hal/socketcan/can_bus_config_file.h"
 #include "vsa/hal/socketcan/can_socket.h"
+#include "vsa/rt/clock.h"
 #include "vsa/sim/plant.h"
 #include "vsa/sim/plant_config_file.h"
 #include "vsa/sim/plant_spring_factory.h"
@@ -115,8 +116,8 @@ bool ParseArgs(int argc, char** argv, Options* o, std::string* error) {
 class PlantAdapter final : public DrivenPlant {
  public:
   explicit PlantAdapter(sim::Plant* plant) : plant_(plant) {}
-  void Step(double dt_s, const MotorCommand& command) override { plant_->Step(dt_s, command); }
-  Feedback Sense() override { return plant_->Sense(); }
+  void Step(double dt_s, const sim::DriveInput& input) override { plant_->Step(dt_s, input); }
+  sim::SensorReadings Sense() override { return plant_->Sense(); }
 
  private:
   sim::Plant* plant_;
@@ -221,7 +222,7 @@ int Run(const Options& o) {
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
 
-  std::uint64_t now_us = MonotonicNowUs();
+  std::uint64_t now_us = rt::MonotonicUs();
   const std::uint64_t end_us = o.duration_s > 0.0 ? now_us + static_cast<std::uint64_t>(o.duration_s * 1e6) : 0;
   bank.Reset(now_us);
   std::printf("ready iface=%s timing=%s step_s=%g nodes=%d,%d,%d\n", o.iface.c_str(),
@@ -244,7 +245,7 @@ int Run(const Options& o) {
       const timespec wake = ToTimespec(bank.NextDeadlineUs());
       ::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr);
     }
-    now_us = MonotonicNowUs();
+    now_us = rt::MonotonicUs();
     CanFrame frame;
     for (;;) {
       const CanSocket::ReceiveResult r = socket.Receive(&frame);

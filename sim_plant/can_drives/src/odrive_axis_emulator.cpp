@@ -181,7 +181,7 @@ std::uint64_t OdriveAxisEmulator::NextDeadlineUs() const {
   return next;
 }
 
-void OdriveAxisEmulator::SetMeasurement(const AxisFeedback& axis, double applied_torque_Nm) {
+void OdriveAxisEmulator::SetMeasurement(const sim::ShaftReading& axis, double applied_torque_Nm) {
   measurement_ = axis;
   applied_torque_Nm_ = applied_torque_Nm;
 }

@@ -9,8 +9,8 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "vsa/config/config_file.h"
-#include "vsa/lcm_bridge/channels.h"
+#include "vsa/config_yaml/config_file.h"
+#include "vsa/lcmtypes/default_url.h"
 #include "vsa/plant_server/plant_server.h"
 #include "vsa/plant_server/server_args.h"
 #include "vsa/sim/plant.h"
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     return Fail("--state-rate-hz: must be at most the control rate " + std::to_string(options.rate_hz) + " Hz");
   }
 
-  const std::string url = args.lcm_url.empty() ? lcm_bridge::kDefaultLcmUrl : args.lcm_url;
+  const std::string url = args.lcm_url.empty() ? kDefaultLcmUrl : args.lcm_url;
   lcm::LCM lcm(url);
   if (!lcm.good()) return Fail("cannot open LCM on '" + url + "' (check --lcm-url)");
   plant_server::PlantServer server(lcm, plant, options);

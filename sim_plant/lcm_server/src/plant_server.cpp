@@ -12,15 +12,15 @@
 #include <vsa_lcm/plant_feedback_t.hpp>
 #include <vsa_lcm/plant_state_t.hpp>
 
-#include "vsa/lcm_bridge/channels.h"
-#include "vsa/lcm_bridge/clock.h"
-#include "vsa/lcm_bridge/translate.h"
+#include "vsa/hal/sim/plant_wire.h"
+#include "vsa/rt/clock.h"
+#include "vsa/sim/hal_link.h"
 #include "vsa/plant_server/plant_state_lcm.h"
 
 namespace vsa::plant_server {
 namespace {
 
-using lcm_bridge::MonotonicNs;
+using rt::MonotonicNs;
 
 std::int64_t Decimation(double rate_hz, double state_rate_hz) {
   if (!(state_rate_hz > 0.0)) return 0;  // never
@@ -52,7 +52,7 @@ bool PlantServer::Start(std::string* error) {
   }
   // A lockstep firmware sends one command per answer: never let LCM drop one.
   subscription_->setQueueCapacity(1000);
-  StepAndPublish(0, MotorCommand{});  // the initial state, sensed once
+  StepAndPublish(0, sim::DriveInput{});  // the initial state, sensed once
   return true;
 }
 
@@ -63,10 +63,10 @@ void PlantServer::OnCommand(const lcm::ReceiveBuffer* buffer, const std::string&
     return;
   }
   ++stats_.commands;
-  Apply(lcm_bridge::FromLcm(message), message.cycle);
+  Apply(sim::ToDriveInput(lcm_bridge::FromLcm(message)), message.cycle);
 }
 
-void PlantServer::Apply(const MotorCommand& command, std::int64_t cycle) {
+void PlantServer::Apply(const sim::DriveInput& input, std::int64_t cycle) {
   const bool repeat = applied_ && cycle == stats_.last_cycle;
   applied_ = true;
   stats_.last_cycle = cycle;
@@ -76,20 +76,20 @@ void PlantServer::Apply(const MotorCommand& command, std::int64_t cycle) {
       SendFeedback();
       return;
     }
-    StepAndPublish(1, command);
+    StepAndPublish(1, input);
   } else {
-    held_ = command;
+    held_ = input;
   }
 }
 
-void PlantServer::StepAndPublish(int periods, const MotorCommand& command) {
+void PlantServer::StepAndPublish(int periods, const sim::DriveInput& input) {
   for (int i = 0; i < periods; ++i) {
-    plant_.Step(period_s_, command);
+    plant_.Step(period_s_, input);
     ++stats_.steps;
     if (state_decimation_ > 0 && stats_.steps % static_cast<std::uint64_t>(state_decimation_) == 0) SendState();
   }
   // Sense exactly once per answer: the sensors' noise and latency advance with each call.
-  const vsa_lcm::plant_feedback_t message = lcm_bridge::ToLcm(plant_.Sense(), stats_.last_cycle);
+  const vsa_lcm::plant_feedback_t message = lcm_bridge::ToLcm(sim::ToFeedback(plant_.Sense()), stats_.last_cycle);
   feedback_size_ = message.encode(feedback_bytes_.data(), 0, static_cast<int>(feedback_bytes_.size()));
   SendFeedback();
 }
@@ -105,7 +105,7 @@ void PlantServer::SendState() {
   const vsa_lcm::plant_state_t message = ToLcm(plant_.state(), plant_.environment(), stats_.last_cycle);
   const int size = message.encode(state_bytes_.data(), 0, static_cast<int>(state_bytes_.size()));
   if (size <= 0) return;
-  lcm_publish(lcm_.getUnderlyingLCM(), lcm_bridge::kPlantStateChannel, state_bytes_.data(),
+  lcm_publish(lcm_.getUnderlyingLCM(), kPlantStateChannel, state_bytes_.data(),
               static_cast<unsigned>(size));
   ++stats_.states_sent;
 }
@@ -141,7 +141,7 @@ void PlantServer::RunRealtime(const std::atomic<bool>& stop) {
   const auto period_ns = static_cast<std::int64_t>(std::llround(period_s_ * 1e9));
   std::int64_t next_ns = MonotonicNs() + period_ns;
   while (!stop.load(std::memory_order_relaxed) && !DurationReached()) {
-    const timespec wake = lcm_bridge::MonotonicTimespec(next_ns);
+    const timespec wake = rt::MonotonicTimespec(next_ns);
     if (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr) == EINTR) continue;
     while (lcm_.handleTimeout(0) > 0) {
     }  // the newest command wins (OnCommand holds it)

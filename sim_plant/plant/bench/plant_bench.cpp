@@ -10,7 +10,7 @@
 #include <memory>
 #include <string>
 
-#include "vsa/config/config_file.h"
+#include "vsa/config_yaml/config_file.h"
 #include "vsa/sim/plant.h"
 #include "vsa/sim/plant_config_file.h"
 #include "vsa/sim/plant_spring_factory.h"
@@ -39,10 +39,10 @@ Configs LoadDefaults() {
 
 // A busy but bounded workload: motor 1 swings the equilibrium, motor 2 strokes the roller,
 // so the spring table is read all over its (delta, x_r) range.
-vsa::MotorCommand Workload(const vsa::sim::PlantState& s) {
+vsa::sim::DriveInput Workload(const vsa::sim::PlantState& s) {
   const double q_ref_rad = 0.3 * std::sin(2.0 * 3.14159265358979 * 1.0 * s.time_s);
   const double x_r_ref_m = 0.035 + 0.015 * std::sin(2.0 * 3.14159265358979 * 2.0 * s.time_s);
-  vsa::MotorCommand c;
+  vsa::sim::DriveInput c;
   c.enable = true;
   c.motor1_torque_Nm = 200.0 * (q_ref_rad - s.q_m1_rad) - 5.0 * s.dq_m1_rad_per_s;
   c.motor2_torque_Nm = 2000.0 * (x_r_ref_m - s.x_r_m) - 0.002 * s.dq_m2_rad_per_s;
@@ -62,7 +62,7 @@ void RunRealTimeFactor(benchmark::State& state, int model) {
   double simulated_s = 0.0;
   const auto start = std::chrono::steady_clock::now();
   for (auto _ : state) {
-    const vsa::Feedback fb = plant.Sense();
+    const vsa::sim::SensorReadings fb = plant.Sense();
     benchmark::DoNotOptimize(fb);
     plant.Step(kControlPeriod_s, Workload(plant.state()));
     simulated_s += kControlPeriod_s;

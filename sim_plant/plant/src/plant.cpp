@@ -135,7 +135,7 @@ void Plant::Substep(double h_s) {
   sensors_.Record(Sample());
 }
 
-void Plant::Step(double dt_s, const MotorCommand& command) {
+void Plant::Step(double dt_s, const DriveInput& command) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return;
   // Equal substeps no longer than the nominal one; exactly the nominal one when dt_s is a whole
   // number of them (up to dt_s's round-off).
@@ -157,7 +157,7 @@ void Plant::Step(double dt_s, const MotorCommand& command) {
   Publish();
 }
 
-Feedback Plant::Sense() { return sensors_.Sense(); }
+SensorReadings Plant::Sense() { return sensors_.Sense(); }
 
 SensorSample Plant::Sample() const {
   SensorSample s;

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "vsa/sim/plant_config_file.h"
 
-#include "vsa/config/yaml_config.h"
+#include "vsa/config_yaml/yaml_config.h"
 
 namespace vsa::sim {
 namespace {

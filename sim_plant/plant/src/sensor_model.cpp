@@ -32,11 +32,11 @@ double SensorModel::Encoder_rad(double q_rad, double counts_per_rev) {
   return counts * (2.0 * std::numbers::pi) / counts_per_rev;
 }
 
-Feedback SensorModel::Sense() {
+SensorReadings SensorModel::Sense() {
   const int at = (newest_ - latency_substeps_ + kRing) % kRing;
   const SensorSample& s = ring_[static_cast<std::size_t>(at)];
-  Feedback fb;
-  fb.utime = static_cast<std::uint64_t>(std::llround(s.time_s * 1e6));
+  SensorReadings fb;
+  fb.utime_us = static_cast<std::uint64_t>(std::llround(s.time_s * 1e6));
   fb.motor1.position_rad = Encoder_rad(s.q_m1_rad, motor1_cpr_);
   fb.motor2.position_rad = Encoder_rad(s.q_m2_rad, motor2_cpr_);
   fb.link.position_rad = Encoder_rad(s.q_l_rad, link_cpr_);
@@ -45,7 +45,6 @@ Feedback SensorModel::Sense() {
   fb.link.velocity_rad_per_s = Noisy(s.dq_l_rad_per_s, config_.link_velocity_noise_rad_per_s);
   fb.motor1_torque_Nm = s.motor1_torque_Nm;
   fb.motor2_torque_Nm = s.motor2_torque_Nm;
-  fb.health = 0;
   return fb;
 }
 

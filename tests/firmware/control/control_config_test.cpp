@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "vsa/config/config_file.h"
+#include "vsa/config_yaml/config_file.h"
 #include "vsa/control/controller.h"
 
 namespace vsa {

@@ -9,7 +9,7 @@
 
 #include "vsa/config/actuator_config.h"
 #include "vsa/control/controller.h"
-#include "vsa/hal/hal.h"
+#include "vsa/control/io.h"
 #include "vsa/spring/small_spring_model.h"
 
 namespace vsa::testing {

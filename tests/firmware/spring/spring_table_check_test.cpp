@@ -6,7 +6,7 @@
 #include <string>
 
 #include "spring_test_util.h"
-#include "vsa/config/config_file.h"
+#include "vsa/config_yaml/config_file.h"
 #include "vsa/spring/default_spring_table.h"
 
 namespace vsa {

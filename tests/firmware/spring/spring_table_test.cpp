@@ -9,7 +9,7 @@
 #include <random>
 
 #include "spring_test_util.h"
-#include "vsa/config/config_file.h"
+#include "vsa/config_yaml/config_file.h"
 #include "vsa/sim/elastica_spring_model.h"
 #include "vsa/spring/default_spring_table.h"
 #include "vsa/spring/small_spring_model.h"

@@ -14,8 +14,7 @@
 #include <vsa_lcm/motor_command_t.hpp>
 
 #include "alloc_counter.h"
-#include "vsa/lcm_bridge/channels.h"
-#include "vsa/lcm_bridge/translate.h"
+#include "vsa/hal/sim/plant_wire.h"
 
 namespace vsa {
 namespace {

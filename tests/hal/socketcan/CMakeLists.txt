@@ -3,7 +3,7 @@
 # the config file and the socket glue that needs no CAN kernel. The vcan tier is tests/vcan.
 vsa_add_gtest(odrive_codec_test SOURCES odrive_codec_test.cpp LIBS vsa::can_codec)
 vsa_add_gtest(odrive_master_test SOURCES odrive_master_test.cpp LIBS vsa::odrive_master vsa::odrive_emulator)
-vsa_add_gtest(can_bus_config_file_test SOURCES can_bus_config_file_test.cpp LIBS vsa::hal_socketcan vsa::config_file)
+vsa_add_gtest(can_bus_config_file_test SOURCES can_bus_config_file_test.cpp LIBS vsa::hal_socketcan vsa::config_yaml)
 vsa_add_gtest(can_socket_test SOURCES can_socket_test.cpp LIBS vsa::hal_socketcan)
 # The drive emulator's units (sim_plant/can_drives): here until tests/sim_plant/can_drives exists.
 vsa_add_gtest(odrive_axis_emulator_test SOURCES odrive_axis_emulator_test.cpp LIBS vsa::odrive_emulator)

@@ -9,7 +9,7 @@ namespace vsa::testing_can {
 /// link rigidly on motor 1. Records what the drives asked of it.
 class FakePlant final : public DrivenPlant {
  public:
-  void Step(double dt_s, const MotorCommand& command) override {
+  void Step(double dt_s, const sim::DriveInput& command) override {
     last_command = command;
     ++steps;
     time_s += dt_s;
@@ -18,8 +18,8 @@ class FakePlant final : public DrivenPlant {
     q1 += v1 * dt_s;
     q2 += v2 * dt_s;
   }
-  Feedback Sense() override {
-    Feedback fb;
+  sim::SensorReadings Sense() override {
+    sim::SensorReadings fb;
     fb.motor1 = {q1, v1};
     fb.motor2 = {q2, v2};
     fb.link = {q1 + link_offset_rad, v1};
@@ -28,7 +28,7 @@ class FakePlant final : public DrivenPlant {
     return fb;
   }
 
-  MotorCommand last_command;
+  sim::DriveInput last_command;
   int steps = 0;
   double time_s = 0.0;
   double q1 = 0.25, v1 = 0.0, q2 = -1.5, v2 = 0.0;

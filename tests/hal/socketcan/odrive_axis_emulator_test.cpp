@@ -127,7 +127,7 @@ TEST_F(OdriveAxisEmulatorTest, APersistentFaultSurvivesClearErrorsUntilRepaired)
 }
 
 TEST_F(OdriveAxisEmulatorTest, AnswersRemoteRequests) {
-  dut_.SetMeasurement(AxisFeedback{2.0 * M_PI, -M_PI}, 0.25);
+  dut_.SetMeasurement(sim::ShaftReading{2.0 * M_PI, -M_PI}, 0.25);
   Send(odrive::EncodeRequest(kNode, odrive::Cmd::kGetEncoderEstimates));
   Send(odrive::EncodeRequest(kNode, odrive::Cmd::kGetError));
   Send(odrive::EncodeRequest(kNode, odrive::Cmd::kGetTorques));

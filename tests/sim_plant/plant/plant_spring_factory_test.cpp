@@ -123,7 +123,7 @@ TEST_F(PlantSpringFactoryTest, PlantOnTheElasticaOscillatesAtSqrtKOverJ) {
     std::vector<double> crossings;
     double prev = dut.state().delta_rad;
     for (int i = 0; i < 10000; ++i) {
-      dut.Step(1e-4, MotorCommand{});
+      dut.Step(1e-4, DriveInput{});
       const double now = dut.state().delta_rad;
       if (prev < 0.0 && now >= 0.0) crossings.push_back(dut.state().time_s - 1e-4 * now / (now - prev));
       prev = now;

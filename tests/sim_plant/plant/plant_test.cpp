@@ -83,7 +83,7 @@ class PlantTest : public ::testing::Test {
   void Start(double x_r_m, double motor1_rad, double link_rad) {
     ASSERT_TRUE(dut_->Reset(InitialStateConfig{x_r_m, motor1_rad, link_rad}).ok());
   }
-  void Run(double duration_s, const MotorCommand& command = {}, double dt_s = 1e-3) {
+  void Run(double duration_s, const DriveInput& command = {}, double dt_s = 1e-3) {
     const int n = static_cast<int>(std::lround(duration_s / dt_s));
     for (int i = 0; i < n; ++i) dut_->Step(dt_s, command);
   }
@@ -98,7 +98,7 @@ class PlantTest : public ::testing::Test {
     std::vector<double> crossings;
     double prev = dut_->state().delta_rad;
     for (int i = 0; i < static_cast<int>(duration_s / kSubstep_s); ++i) {
-      dut_->Step(kSubstep_s, MotorCommand{});
+      dut_->Step(kSubstep_s, DriveInput{});
       const double now = dut_->state().delta_rad;
       if (prev < 0.0 && now >= 0.0) crossings.push_back(dut_->state().time_s - kSubstep_s * now / (now - prev));
       prev = now;
@@ -135,7 +135,7 @@ TEST_F(PlantTest, ConservesEnergyWithoutDampingOrLossesWhileTheRollerMoves) {
   const double e0 = spring.Energy_J(0.01, 0.035);
   double worst = 0.0;
   for (int i = 0; i < 1000; ++i) {  // 1 s: about 39 periods of the 39 Hz mode
-    dut_->Step(1e-3, MotorCommand{});
+    dut_->Step(1e-3, DriveInput{});
     const PlantState& s = dut_->state();
     worst = std::max(worst, std::abs(KineticEnergy_J() + spring.Energy_J(s.delta_rad, s.x_r_m) - e0) / e0);
   }
@@ -153,7 +153,7 @@ TEST_F(PlantTest, ConservesEnergyWithTheClosedFormLawAtAHeldRoller) {
   const double e0 = SmallEnergy_J(actuator_, 0.03, 0.035);
   double worst = 0.0;
   for (int i = 0; i < 2000; ++i) {
-    dut_->Step(1e-3, MotorCommand{});
+    dut_->Step(1e-3, DriveInput{});
     const PlantState& s = dut_->state();
     worst = std::max(worst, std::abs(KineticEnergy_J() + SmallEnergy_J(actuator_, s.delta_rad, s.x_r_m) - e0) / e0);
   }
@@ -205,7 +205,7 @@ TEST_F(PlantTest, ComesToRestAgainstAWallWhereSpringAndWallBalance) {
 
 TEST_F(PlantTest, DrivesSaturateAndLag) {
   Make();
-  const MotorCommand hard{100.0, -1.0, true};
+  const DriveInput hard{100.0, -1.0, true};
   dut_->Step(sim_.drives.lag_s, hard);  // one time constant
   EXPECT_NEAR(dut_->state().motor1_torque_Nm, 30.0 * (1.0 - std::exp(-1.0)), 1e-9);
   EXPECT_NEAR(dut_->state().motor2_torque_Nm, -0.1 * (1.0 - std::exp(-1.0)), 1e-12);
@@ -213,7 +213,7 @@ TEST_F(PlantTest, DrivesSaturateAndLag) {
   EXPECT_NEAR(dut_->state().motor1_torque_Nm, 30.0, 1e-6);
   EXPECT_NEAR(dut_->state().motor2_torque_Nm, -0.1, 1e-9);
   EXPECT_NEAR(dut_->Sense().motor1_torque_Nm, 30.0, 1e-6);  // the drive reports what it applies
-  dut_->Step(kSubstep_s, MotorCommand{100.0, -1.0, false});
+  dut_->Step(kSubstep_s, DriveInput{100.0, -1.0, false});
   EXPECT_EQ(dut_->state().motor1_torque_Nm, 0.0);
   EXPECT_EQ(dut_->state().motor2_torque_Nm, 0.0);
 }
@@ -224,7 +224,7 @@ TEST_F(PlantTest, EndStopsHoldTheRollerInsideItsTravel) {
   double highest = 0.0, lowest = 1.0;
   for (const double torque : {0.1, -0.1}) {
     for (int i = 0; i < 500; ++i) {  // full motor-2 torque, crashing into the stop
-      dut_->Step(1e-3, MotorCommand{0.0, torque, true});
+      dut_->Step(1e-3, DriveInput{0.0, torque, true});
       highest = std::max(highest, dut_->state().x_r_m);
       lowest = std::min(lowest, dut_->state().x_r_m);
     }
@@ -280,7 +280,7 @@ TEST_F(PlantTest, ScrewLossesOpposeTheMotion) {
   ASSERT_GT(dut_->state().dq_m2_rad_per_s, 20.0);
   EXPECT_NEAR(dut_->state().tau_screw_Nm / (dut_->state().F_ax_N * screw), eta, 1e-6);
   Start(0.035, 0.0, 0.1);
-  Run(0.01, MotorCommand{0.0, -0.1, true});  // the motor drives against it: F_ax lead / 2 pi / efficiency
+  Run(0.01, DriveInput{0.0, -0.1, true});  // the motor drives against it: F_ax lead / 2 pi / efficiency
   ASSERT_LT(dut_->state().dq_m2_rad_per_s, -20.0);
   EXPECT_NEAR(dut_->state().tau_screw_Nm / (dut_->state().F_ax_N * screw), 1.0 / eta, 1e-6);
 }
@@ -301,16 +301,15 @@ TEST_F(PlantTest, HoldingTheRollerAtZeroDeflectionNeedsNoTorque) {
 TEST_F(PlantTest, SenseReportsTheEncodersAndThePlantTime) {
   Make();
   Start(0.035, 0.0, 0.05);
-  Run(0.012, MotorCommand{1.0, 0.0, true});
-  const Feedback fb = dut_->Sense();
+  Run(0.012, DriveInput{1.0, 0.0, true});
+  const SensorReadings fb = dut_->Sense();
   const PlantState& s = dut_->state();
-  EXPECT_EQ(fb.utime, 12000u);
+  EXPECT_EQ(fb.utime_us, 12000u);
   EXPECT_NEAR(fb.link.position_rad, s.q_l_rad, testing::kTwoPi / 131072);
   EXPECT_LE(fb.link.position_rad, s.q_l_rad);
   EXPECT_NEAR(fb.motor1.position_rad, s.q_m1_rad, testing::kTwoPi / 16384);
   EXPECT_NEAR(fb.motor2.position_rad, s.q_m2_rad, testing::kTwoPi / 4096);
   EXPECT_EQ(fb.link.velocity_rad_per_s, s.dq_l_rad_per_s);
-  EXPECT_EQ(fb.health, 0u);
 }
 
 TEST_F(PlantTest, LatencyDelaysFeedbackByTheConfiguredAmount) {
@@ -318,16 +317,16 @@ TEST_F(PlantTest, LatencyDelaysFeedbackByTheConfiguredAmount) {
   Plant prompt(actuator_, sim_, small_);
   sim_.sensors.feedback_latency_s = 2e-3;
   Plant late(actuator_, sim_, small_);
-  std::vector<Feedback> history;
+  std::vector<SensorReadings> history;
   for (int i = 0; i < 200; ++i) {
-    const MotorCommand c{5.0 * std::sin(0.05 * i), 0.05 * std::cos(0.03 * i), true};
+    const DriveInput c{5.0 * std::sin(0.05 * i), 0.05 * std::cos(0.03 * i), true};
     prompt.Step(1e-3, c);
     late.Step(1e-3, c);
     history.push_back(prompt.Sense());
-    const Feedback fb = late.Sense();
+    const SensorReadings fb = late.Sense();
     if (i >= 2) {
-      const Feedback& then = history[static_cast<std::size_t>(i - 2)];
-      ASSERT_EQ(fb.utime, then.utime) << i;
+      const SensorReadings& then = history[static_cast<std::size_t>(i - 2)];
+      ASSERT_EQ(fb.utime_us, then.utime_us) << i;
       ASSERT_EQ(fb.link.position_rad, then.link.position_rad) << i;
       ASSERT_EQ(fb.motor2.position_rad, then.motor2.position_rad) << i;
       ASSERT_EQ(fb.motor1.velocity_rad_per_s, then.motor1.velocity_rad_per_s) << i;
@@ -339,14 +338,14 @@ TEST_F(PlantTest, LatencyDelaysFeedbackByTheConfiguredAmount) {
 
 TEST_F(PlantTest, StepsOfAnyLengthAdvanceTimeExactly) {
   Make();
-  dut_->Step(0.00025, MotorCommand{});  // not a whole number of substeps: 3 of 83.3 µs
+  dut_->Step(0.00025, DriveInput{});  // not a whole number of substeps: 3 of 83.3 µs
   EXPECT_NEAR(dut_->state().time_s, 0.00025, 1e-15);
   EXPECT_EQ(dut_->state().substeps, 3u);
-  for (int i = 0; i < 10000; ++i) dut_->Step(1e-3, MotorCommand{});
+  for (int i = 0; i < 10000; ++i) dut_->Step(1e-3, DriveInput{});
   EXPECT_NEAR(dut_->state().time_s, 10.00025, 1e-12);
-  dut_->Step(0.0, MotorCommand{});
-  dut_->Step(-1.0, MotorCommand{});
-  dut_->Step(std::nan(""), MotorCommand{});
+  dut_->Step(0.0, DriveInput{});
+  dut_->Step(-1.0, DriveInput{});
+  dut_->Step(std::nan(""), DriveInput{});
   EXPECT_NEAR(dut_->state().time_s, 10.00025, 1e-12);
 }
 
@@ -383,8 +382,8 @@ TEST_F(PlantTest, StepAndSenseNeverAllocate) {
   Start(0.035, 0.0, 0.0);
   const long before = g_allocations.load();
   for (int i = 0; i < 2000; ++i) {
-    const Feedback fb = dut_->Sense();
-    dut_->Step(1e-3, MotorCommand{10.0 * (0.6 - fb.link.position_rad), 0.01, true});
+    const SensorReadings fb = dut_->Sense();
+    dut_->Step(1e-3, DriveInput{10.0 * (0.6 - fb.link.position_rad), 0.01, true});
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
 }

@@ -40,7 +40,7 @@ TEST_F(SensorModelTest, PositionsAreQuantisedDownToWholeCounts) {
   const double step_link = kTwoPi / 131072, step_m1 = kTwoPi / 16384, step_m2 = kTwoPi / 4096;
   for (double q : {0.0, 0.1234567, -0.7654321, 12.345}) {
     dut.Reset(At(0.0, q));
-    const Feedback fb = dut.Sense();
+    const SensorReadings fb = dut.Sense();
     for (const auto& [reported, truth, step] :
          {std::tuple{fb.motor1.position_rad, q, step_m1}, std::tuple{fb.motor2.position_rad, 10.0 * q, step_m2},
           std::tuple{fb.link.position_rad, q + 0.001, step_link}}) {
@@ -60,14 +60,13 @@ TEST_F(SensorModelTest, PositionsAreQuantisedDownToWholeCounts) {
 TEST_F(SensorModelTest, VelocitiesTorquesAndTimeAreReportedAsIs) {
   SensorModel dut(encoders_, config_, kSubstep_hz);
   dut.Reset(At(1.25, 0.0));
-  const Feedback fb = dut.Sense();
-  EXPECT_EQ(fb.utime, 1250000u);
+  const SensorReadings fb = dut.Sense();
+  EXPECT_EQ(fb.utime_us, 1250000u);
   EXPECT_EQ(fb.motor1.velocity_rad_per_s, 1.0);
   EXPECT_EQ(fb.motor2.velocity_rad_per_s, 2.0);
   EXPECT_EQ(fb.link.velocity_rad_per_s, 3.0);
   EXPECT_EQ(fb.motor1_torque_Nm, 4.0);
   EXPECT_EQ(fb.motor2_torque_Nm, 0.05);
-  EXPECT_EQ(fb.health, 0u);
 }
 
 TEST_F(SensorModelTest, NoiseIsGaussianAndDeterministicForASeed) {
@@ -84,7 +83,7 @@ TEST_F(SensorModelTest, NoiseIsGaussianAndDeterministicForASeed) {
   int differ = 0;
   constexpr int kN = 20000;
   for (int i = 0; i < kN; ++i) {
-    const Feedback fa = a.Sense(), fb = b.Sense(), fc = c.Sense();
+    const SensorReadings fa = a.Sense(), fb = b.Sense(), fc = c.Sense();
     ASSERT_EQ(fa.motor1.velocity_rad_per_s, fb.motor1.velocity_rad_per_s);
     ASSERT_EQ(fa.link.position_rad, fb.link.position_rad);
     differ += fa.motor1.velocity_rad_per_s != fc.motor1.velocity_rad_per_s;
@@ -109,12 +108,12 @@ TEST_F(SensorModelTest, LatencyReportsTheSampleFromThatLongAgo) {
   EXPECT_EQ(dut.latency_substeps(), 12);
   dut.Reset(At(0.0, 0.0));
   for (int i = 1; i <= 11; ++i) dut.Record(At(i * 1e-4, i * 0.01));
-  EXPECT_EQ(dut.Sense().utime, 0u);  // still the state at reset
+  EXPECT_EQ(dut.Sense().utime_us, 0u);  // still the state at reset
   for (int i = 12; i <= 100; ++i) {
     dut.Record(At(i * 1e-4, i * 0.01));
-    const Feedback fb = dut.Sense();
+    const SensorReadings fb = dut.Sense();
     const int from = i - 12;
-    ASSERT_EQ(fb.utime, static_cast<std::uint64_t>(std::llround(from * 100.0))) << i;
+    ASSERT_EQ(fb.utime_us, static_cast<std::uint64_t>(std::llround(from * 100.0))) << i;
     ASSERT_NEAR(fb.motor1.position_rad, from * 0.01, kTwoPi / 16384) << i;
   }
 }
@@ -124,7 +123,7 @@ TEST_F(SensorModelTest, LatencyUpToTheRingCapacity) {
   SensorModel dut(encoders_, config_, kSubstep_hz);
   dut.Reset(At(0.0, 0.0));
   for (int i = 1; i <= 2000; ++i) dut.Record(At(i * 1e-4, 0.0));
-  EXPECT_EQ(dut.Sense().utime, static_cast<std::uint64_t>(std::llround((2000 - kMaxLatencySubsteps) * 100.0)));
+  EXPECT_EQ(dut.Sense().utime_us, static_cast<std::uint64_t>(std::llround((2000 - kMaxLatencySubsteps) * 100.0)));
 }
 
 TEST(GaussianNoiseTest, SameSeedSameSequenceAndUnitMoments) {

@@ -5,9 +5,9 @@
 #include <cstdint>
 
 #include "vsa/control/command.h"
-#include "vsa/lcm_bridge/doorbell.h"
-#include "vsa/lcm_bridge/spsc_ring.h"
-#include "vsa/lcm_bridge/telemetry.h"
+#include "vsa/rt/doorbell.h"
+#include "vsa/rt/spsc_ring.h"
+#include "vsa/app/lcm/telemetry.h"
 
 namespace vsa::app {
 
@@ -15,10 +15,10 @@ namespace vsa::app {
 /// once, before the loop starts:
 ///   command thread --commands--> control thread --telemetry, events--> publisher thread
 struct AppQueues {
-  lcm_bridge::SpscRing<ActuatorCommand, 64> commands;
-  lcm_bridge::SpscRing<lcm_bridge::TelemetrySample, 1024> telemetry;
-  lcm_bridge::SpscRing<lcm_bridge::Event, 256> events;
-  lcm_bridge::Doorbell publisher_bell;                  ///< rung after pushing telemetry or events
+  rt::SpscRing<ActuatorCommand, 64> commands;
+  rt::SpscRing<lcm_bridge::TelemetrySample, 1024> telemetry;
+  rt::SpscRing<lcm_bridge::Event, 256> events;
+  rt::Doorbell publisher_bell;                  ///< rung after pushing telemetry or events
   std::atomic<std::uint64_t> commands_dropped{0};       ///< the command ring was full
 };
 

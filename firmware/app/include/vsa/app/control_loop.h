@@ -9,7 +9,7 @@
 #include "vsa/app/app_queues.h"
 #include "vsa/control/controller.h"
 #include "vsa/hal/hal.h"
-#include "vsa/lcm_bridge/telemetry.h"
+#include "vsa/app/lcm/telemetry.h"
 
 namespace vsa::app {
 

@@ -14,7 +14,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "vsa/app/app_queues.h"
-#include "vsa/lcm_bridge/doorbell.h"
+#include "vsa/rt/doorbell.h"
 
 namespace vsa::app {
 
@@ -39,7 +39,7 @@ class CommandReceiver {
   std::string url_;
   AppQueues& queues_;
   lcm::Subscription* subscription_ = nullptr;
-  lcm_bridge::Doorbell stop_bell_;
+  rt::Doorbell stop_bell_;
   std::atomic<bool> stopping_{false};
   std::thread thread_;
   std::atomic<std::uint64_t> received_{0};

@@ -17,7 +17,7 @@
 #include "vsa/control/roller_target.h"
 #include "vsa/control/setpoint_shaper.h"
 #include "vsa/control/status.h"
-#include "vsa/hal/hal.h"
+#include "vsa/control/io.h"
 #include "vsa/spring/spring_model.h"
 
 namespace vsa {

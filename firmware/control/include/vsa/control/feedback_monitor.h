@@ -3,7 +3,7 @@
 
 #include <cstdint>
 
-#include "vsa/hal/hal.h"
+#include "vsa/control/io.h"
 
 namespace vsa {
 

@@ -23,7 +23,7 @@ enum FaultBit : std::uint32_t {
 /// "feedback_timeout", "drive", ... for one bit; "unknown" otherwise.
 const char* FaultBitName(std::uint32_t bit);
 
-/// Everything the core knows after a cycle; published as telemetry (decimated).
+/// Everything the core knows after a cycle; published as telemetry (decimated), field for field.
 struct ControllerStatus {
   std::uint64_t cycle = 0;
   Mode mode = Mode::kIdle;
@@ -76,6 +76,65 @@ struct ControllerStatus {
   double torque_max_Nm = 0.0;             ///< |torque| kTorque may ask for at stiffness_ref
   double tau_ext_Nm = 0.0;                ///< estimated external torque on the link (LinkLoadObserver)
   double motor1_drawn_J = 0.0, motor2_drawn_J = 0.0;  ///< integral of max(electrical, 0)
+
+  /// Every field once, in declaration order: `v.Field("name", &member)`. One list for every
+  /// walker: the LCM telemetry translators (firmware/app/lcm), the tests that check each field
+  /// crosses the wire, printers. A new field goes here too, and into telemetry_t.lcm by the same
+  /// name (a test compares the two lists).
+  template <typename V> void Visit(V& v) {
+    v.Field("cycle", &cycle);
+    v.Field("mode", &mode);
+    v.Field("faults", &faults);
+    v.Field("health", &health);
+    v.Field("drive_error", &drive_error);
+    v.Field("last_command_reason", &last_command_reason);
+    v.Field("last_command_sequence", &last_command_sequence);
+    v.Field("commands_refused", &commands_refused);
+    v.Field("watchdog_tripped", &watchdog_tripped);
+    v.Field("q_m1_rad", &q_m1_rad);
+    v.Field("dq_m1_rad_per_s", &dq_m1_rad_per_s);
+    v.Field("q_m2_rad", &q_m2_rad);
+    v.Field("dq_m2_rad_per_s", &dq_m2_rad_per_s);
+    v.Field("q_l_rad", &q_l_rad);
+    v.Field("dq_l_rad_per_s", &dq_l_rad_per_s);
+    v.Field("delta_rad", &delta_rad);
+    v.Field("x_r_m", &x_r_m);
+    v.Field("k_Nm_per_rad", &k_Nm_per_rad);
+    v.Field("tau_spring_Nm", &tau_spring_Nm);
+    v.Field("tau_d_Nm", &tau_d_Nm);
+    v.Field("delta_max_rad", &delta_max_rad);
+    v.Field("equilibrium_ref_rad", &equilibrium_ref_rad);
+    v.Field("stiffness_ref_Nm_per_rad", &stiffness_ref_Nm_per_rad);
+    v.Field("x_r_ref_m", &x_r_ref_m);
+    v.Field("torque_ref_Nm", &torque_ref_Nm);
+    v.Field("motor1_torque_Nm", &motor1_torque_Nm);
+    v.Field("motor2_torque_Nm", &motor2_torque_Nm);
+    v.Field("motor1_power_W", &motor1_power_W);
+    v.Field("motor2_power_W", &motor2_power_W);
+    v.Field("motor1_electrical_W", &motor1_electrical_W);
+    v.Field("motor2_electrical_W", &motor2_electrical_W);
+    v.Field("motor1_work_J", &motor1_work_J);
+    v.Field("motor2_work_J", &motor2_work_J);
+    v.Field("motor1_energy_J", &motor1_energy_J);
+    v.Field("motor2_energy_J", &motor2_energy_J);
+    v.Field("enabled", &enabled);
+    v.Field("commands_accepted", &commands_accepted);
+    v.Field("commands_clamped", &commands_clamped);
+    v.Field("last_command_utime", &last_command_utime);
+    v.Field("period_s", &period_s);
+    v.Field("bad_periods", &bad_periods);
+    v.Field("stale_feedback_cycles", &stale_feedback_cycles);
+    v.Field("equilibrium_target_rad", &equilibrium_target_rad);
+    v.Field("stiffness_target_Nm_per_rad", &stiffness_target_Nm_per_rad);
+    v.Field("delta_ref_rad", &delta_ref_rad);
+    v.Field("x_r_lo_m", &x_r_lo_m);
+    v.Field("k_lo_Nm_per_rad", &k_lo_Nm_per_rad);
+    v.Field("k_hi_Nm_per_rad", &k_hi_Nm_per_rad);
+    v.Field("torque_max_Nm", &torque_max_Nm);
+    v.Field("tau_ext_Nm", &tau_ext_Nm);
+    v.Field("motor1_drawn_J", &motor1_drawn_J);
+    v.Field("motor2_drawn_J", &motor2_drawn_J);
+  }
 };
 
 }  // namespace vsa

@@ -11,9 +11,9 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "vsa/hal/hal.h"
-#include "vsa/lcm_bridge/doorbell.h"
-#include "vsa/lcm_bridge/latest_value.h"
-#include "vsa/lcm_bridge/spsc_ring.h"
+#include "vsa/rt/doorbell.h"
+#include "vsa/rt/latest_value.h"
+#include "vsa/rt/spsc_ring.h"
 
 namespace vsa {
 
@@ -92,11 +92,11 @@ class SimHal final : public Hal {
   bool started_ = false;
 
   // Control thread -> I/O thread.
-  lcm_bridge::SpscRing<Encoded, 16> tx_queue_;
-  lcm_bridge::Doorbell tx_bell_;
+  rt::SpscRing<Encoded, 16> tx_queue_;
+  rt::Doorbell tx_bell_;
   // I/O thread -> control thread.
-  lcm_bridge::LatestValue<Received> rx_newest_;
-  lcm_bridge::Doorbell rx_bell_;
+  rt::LatestValue<Received> rx_newest_;
+  rt::Doorbell rx_bell_;
   std::uint64_t rx_serial_ = 0;  // the I/O thread's
 
   // The control thread's own.

@@ -10,7 +10,7 @@
 #include "vsa/can/can_bus_config.h"
 #include "vsa/can/can_frame.h"
 #include "vsa/can/odrive_codec.h"
-#include "vsa/hal/hal.h"
+#include "vsa/control/io.h"
 
 namespace vsa {
 

@@ -9,18 +9,19 @@
 
 #include "vsa/can/can_bus_config.h"
 #include "vsa/can_drives/odrive_axis_emulator.h"
-#include "vsa/hal/hal.h"
+#include "vsa/sim/plant_io.h"
 
 namespace vsa {
 
-/// What the drives drive: the plant's in-process API, reduced to what a drive sees.
+/// What the drives drive: the plant's in-process API and its ports (vsa/sim/plant_io.h),
+/// reduced to what a drive sees.
 class DrivenPlant {
  public:
   virtual ~DrivenPlant() = default;
   /// Advances the plant by `dt_s` holding `command`.
-  virtual void Step(double dt_s, const MotorCommand& command) = 0;
+  virtual void Step(double dt_s, const sim::DriveInput& input) = 0;
   /// What the encoders and current sensors report now.
-  virtual Feedback Sense() = 0;
+  virtual sim::SensorReadings Sense() = 0;
 };
 
 /// How the plant advances.
@@ -40,7 +41,7 @@ struct DriveBankStats {
 
 class DriveBank {
  public:
-  static constexpr int kNodes = 3;  ///< motor1, motor2, link (Feedback::drive_error order)
+  static constexpr int kNodes = 3;  ///< motor1, motor2, link (the order of the HAL's Feedback::drive_error)
 
   /// `bus` must pass CheckConsistency; `plant` must outlive the bank. `step_s` is the plant step:
   /// one control period in lockstep, one tick in real time.
@@ -72,7 +73,7 @@ class DriveBank {
   int IndexOfNode(std::uint8_t node_id) const;
 
  private:
-  MotorCommand Command() const;
+  sim::DriveInput Command() const;
   void StepPlant(double dt_s);
   void PushCyclic(bool estimates, bool torques, DriveFrames* out);
 

@@ -9,7 +9,7 @@
 #include "vsa/can/can_bus_config.h"
 #include "vsa/can/can_frame.h"
 #include "vsa/can/odrive_codec.h"
-#include "vsa/hal/hal.h"
+#include "vsa/sim/plant_io.h"
 
 namespace vsa {
 
@@ -45,7 +45,7 @@ class OdriveAxisEmulator {
   std::uint64_t NextDeadlineUs() const;
 
   /// The latest measurement of this axis' shaft and the torque its motor applies.
-  void SetMeasurement(const AxisFeedback& axis, double applied_torque_Nm);
+  void SetMeasurement(const sim::ShaftReading& axis, double applied_torque_Nm);
   /// Appends the cyclic Get_Encoder_Estimates / Get_Torques frames (from the latest measurement).
   void PushEstimates(DriveFrames* out) const;
   void PushTorques(DriveFrames* out) const;
@@ -90,7 +90,7 @@ class OdriveAxisEmulator {
   float input_torque_Nm_ = 0.0f;
   std::uint64_t last_feed_us_ = 0;
   std::uint64_t next_heartbeat_us_ = 0;
-  AxisFeedback measurement_;
+  sim::ShaftReading measurement_;
   double applied_torque_Nm_ = 0.0;
   std::uint32_t torque_inputs_ = 0;
   std::uint32_t frames_ignored_ = 0;

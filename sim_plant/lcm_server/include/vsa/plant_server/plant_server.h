@@ -8,8 +8,8 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "vsa/hal/hal.h"
 #include "vsa/sim/plant.h"
+#include "vsa/sim/plant_io.h"
 
 namespace vsa::plant_server {
 
@@ -64,7 +64,7 @@ class PlantServer {
   /// The stepping core, also for in-process use: lockstep applies the command for one period
   /// and answers (a command repeating the last cycle, re-sent by a firmware that missed the
   /// answer, is answered again without stepping); real time holds it for the next step.
-  void Apply(const MotorCommand& command, std::int64_t cycle);
+  void Apply(const sim::DriveInput& input, std::int64_t cycle);
 
   const PlantServerStats& stats() const { return stats_; }
   std::int64_t state_decimation() const { return state_decimation_; }
@@ -74,7 +74,7 @@ class PlantServer {
   void RunLockstep(const std::atomic<bool>& stop);
   void RunRealtime(const std::atomic<bool>& stop);
   // Simulates `periods` control periods with `command`, then senses and publishes.
-  void StepAndPublish(int periods, const MotorCommand& command);
+  void StepAndPublish(int periods, const sim::DriveInput& input);
   void SendFeedback();
   void SendState();
   bool DurationReached() const;
@@ -86,7 +86,7 @@ class PlantServer {
   const std::int64_t state_decimation_;
   lcm::Subscription* subscription_ = nullptr;
 
-  MotorCommand held_;             // real time: the last command received
+  sim::DriveInput held_;          // real time: the last command received
   bool applied_ = false;          // a command has been applied (last_cycle means something)
   std::array<std::uint8_t, 512> feedback_bytes_{};
   int feedback_size_ = 0;         // the last feedback, encoded (beacons repeat it)

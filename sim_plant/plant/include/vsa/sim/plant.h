@@ -3,14 +3,15 @@
 
 // The plant: Eq. (1) for motor 1, motor 2 and the link with the restoring spring of DESIGN.md,
 // the ball screw and its losses, hard end stops, torque-source drives, the environment and the
-// sensors. In-process API; the LCM and CAN front ends wrap it. No allocation after construction.
+// sensors. In-process API with ports of its own (plant_io.h); the LCM and CAN front ends wrap it
+// and translate. No allocation after construction.
 
 #include <Eigen/Core>
 #include <cstdint>
 
 #include "vsa/config/actuator_config.h"
-#include "vsa/hal/hal.h"
 #include "vsa/sim/environment.h"
+#include "vsa/sim/plant_io.h"
 #include "vsa/sim/plant_sim_config.h"
 #include "vsa/sim/plant_spring.h"
 #include "vsa/sim/sensor_model.h"
@@ -63,10 +64,10 @@ class Plant {
 
   /// Advances the plant by dt_s holding `command`: ceil(dt_s * substep_hz) equal RK4 substeps.
   /// dt_s <= 0 or not finite does nothing. No allocation.
-  void Step(double dt_s, const MotorCommand& command);
+  void Step(double dt_s, const DriveInput& command);
 
-  /// Feedback as the hardware reports it (see SensorModel): quantised, noisy, delayed.
-  Feedback Sense();
+  /// The sensors as the hardware reports them (see SensorModel): quantised, noisy, delayed.
+  SensorReadings Sense();
 
   /// The true state after the last Step().
   const PlantState& state() const { return state_; }

@@ -4,8 +4,8 @@
 #include <array>
 
 #include "vsa/config/actuator_config.h"
-#include "vsa/hal/hal.h"
 #include "vsa/sim/gaussian_noise.h"
+#include "vsa/sim/plant_io.h"
 #include "vsa/sim/plant_sim_config.h"
 
 namespace vsa::sim {
@@ -19,12 +19,12 @@ struct SensorSample {
   double motor1_torque_Nm = 0.0, motor2_torque_Nm = 0.0;  ///< applied by the drives
 };
 
-/// Turns the truth into what the encoders and drives report, as vsa::Feedback:
+/// Turns the truth into what the encoders and drives report, as SensorReadings:
 /// - positions: Gaussian noise of `position_noise_counts` std added, then quantised down to
 ///   whole counts (floor) of each encoder's counts/rev (multi-turn, absolute);
 /// - velocities: the true velocity plus Gaussian noise of the configured std (a drive's
 ///   estimator, idealised: unbiased, white, no quantisation);
-/// - torques: the applied torques, exact; health 0;
+/// - torques: the applied torques, exact;
 /// - latency: the sample from `feedback_latency_s` ago (a fixed ring of substeps), stamped with
 ///   that sample's time: utime is when the measurement was taken, in plant µs.
 /// One seeded generator; the noise sequence depends only on the seed and the Sense() calls.
@@ -37,8 +37,8 @@ class SensorModel {
   void Reset(const SensorSample& now);
   /// The truth at the end of a substep (call once per substep).
   void Record(const SensorSample& now);
-  /// Feedback as the hardware would report it now.
-  Feedback Sense();
+  /// The readings as the hardware would report them now.
+  SensorReadings Sense();
 
   int latency_substeps() const { return latency_substeps_; }
 

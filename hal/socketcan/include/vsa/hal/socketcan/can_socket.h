@@ -68,7 +68,5 @@ class CanSocket {
   int last_errno_ = 0;
 };
 
-/// CLOCK_MONOTONIC in µs: the clock of every receipt time the SocketCAN code records.
-std::uint64_t MonotonicNowUs();
 
 }  // namespace vsa

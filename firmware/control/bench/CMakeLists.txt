@@ -1,7 +1,0 @@
-# SPDX-License-Identifier: Apache-2.0
-# vsa_bench_control: the control core's cycle time, and (a counter) the full-range stiffness
-# change time measured against the simulated plant.
-find_package(benchmark REQUIRED)
-add_executable(vsa_bench_control bench_control.cpp)
-target_link_libraries(vsa_bench_control PRIVATE vsa::control vsa::spring_table_data vsa::plant
-                                                benchmark::benchmark vsa::warnings)

@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: Apache-2.0
+vsa_add_gtest(lcm_translate_test SOURCES translate_test.cpp LIBS vsa::app_lcm)
