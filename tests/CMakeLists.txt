@@ -5,6 +5,7 @@
 #   integration across processes and buses (LCM in a private netns, vcan)
 #   python      the host tools' pytest suite
 include(VsaTest)
+add_subdirectory(architecture)
 add_subdirectory(firmware)
 add_subdirectory(hal)
 add_subdirectory(sim_plant)

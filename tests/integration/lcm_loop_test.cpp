@@ -106,7 +106,7 @@ class LcmLoopTest : public ::testing::Test {
   std::unique_ptr<app::ControlLoop> dut_;
 };
 
-TEST_F(LcmLoopTest, EquilibriumStepSettlesWithin2PercentIn500msWithoutOvershoot) {
+TEST_F(LcmLoopTest, EquilibriumStepSettlesWithin2PercentIn500msWithAtMost10PercentOvershoot) {
   Run(10);  // idle, at rest
   Submit(1, 0.5, 200.0);
   const std::vector<double> q_l = Run(1001);

@@ -12,7 +12,7 @@ class EnergyMeterTest : public ::testing::Test {
   EnergyMeter dut_{2.0, 0.5};
 };
 
-TEST_F(EnergyMeterTest, ConstantTorqueAndSpeedIntegrateExactly) {
+TEST_F(EnergyMeterTest, ConstantTorqueAndSpeedIntegrateToRoundOff) {
   // 4 N m at 3 rad/s for 1 s: 12 W of work; 2 A through 0.5 Ohm: 2 W of copper loss.
   for (int i = 0; i < 1000; ++i) dut_.Add(4.0, 3.0, 0.001);
   EXPECT_DOUBLE_EQ(dut_.energy().power_W, 12.0);

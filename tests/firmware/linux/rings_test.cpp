@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <thread>
 
@@ -32,20 +33,26 @@ TEST(SpscRingTest, AcrossThreadsEveryItemArrivesOnceInOrder) {
   };
   SpscRing<Item, 64> dut;
   constexpr std::uint64_t kItems = 200000;
+  std::atomic<bool> give_up{false};
   std::thread producer([&] {
-    for (std::uint64_t n = 1; n <= kItems;) {
+    for (std::uint64_t n = 1; n <= kItems && !give_up.load();) {
       if (dut.TryPush({n, ~n})) ++n;
     }
   });
+  // Bounded: a lost item would otherwise leave the consumer waiting for ever.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
   std::uint64_t expected = 1;
   Item item{};
-  while (expected <= kItems) {
+  bool in_order = true;
+  while (expected <= kItems && in_order && std::chrono::steady_clock::now() < deadline) {
     if (!dut.TryPop(&item)) continue;
-    ASSERT_EQ(item.n, expected);
-    ASSERT_EQ(item.check, ~expected);  // torn copies would show here
-    ++expected;
+    in_order = item.n == expected && item.check == ~expected;  // torn copies would show here
+    if (in_order) ++expected;
   }
+  give_up = true;
   producer.join();
+  EXPECT_TRUE(in_order) << "item " << expected << " arrived as n=" << item.n << " check=" << item.check;
+  EXPECT_EQ(expected, kItems + 1) << "items missing after 30 s";
   EXPECT_FALSE(dut.TryPop(&item));
 }
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -225,9 +226,11 @@ TEST_F(SimHalTest, StopSendsADisabledZeroTorqueCommand) {
     dut.Stop();
     EXPECT_GE(dut.counters().commands_sent, 2u);  // more if a slow answer made it resend
   }
-  // The I/O thread sent it; the plant sees it when LCM next dispatches.
-  while (plant_.Received().size() < 2) lcm_.handleTimeout(1000);
+  // The I/O thread sent it; the plant sees it when LCM next dispatches (bounded: 5 s).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (plant_.Received().size() < 2 && std::chrono::steady_clock::now() < deadline) lcm_.handleTimeout(100);
   const auto received = plant_.Received();
+  ASSERT_GE(received.size(), 2u) << "the plant never received the stop command within 5 s";
   EXPECT_FALSE(received.back().enable);
   EXPECT_EQ(received.back().motor1_torque_Nm, 0.0);
   EXPECT_EQ(received.back().motor2_torque_Nm, 0.0);

@@ -336,7 +336,7 @@ TEST_F(PlantTest, LatencyDelaysFeedbackByTheConfiguredAmount) {
   EXPECT_EQ(late.state().time_s, prompt.state().time_s);  // only the feedback is late
 }
 
-TEST_F(PlantTest, StepsOfAnyLengthAdvanceTimeExactly) {
+TEST_F(PlantTest, StepsOfAnyLengthAdvanceTimeToRoundOff) {
   Make();
   dut_->Step(0.00025, DriveInput{});  // not a whole number of substeps: 3 of 83.3 µs
   EXPECT_NEAR(dut_->state().time_s, 0.00025, 1e-15);

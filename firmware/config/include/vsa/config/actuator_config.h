@@ -6,8 +6,9 @@
 
 namespace vsa {
 
-// Each section describes its fields once, in Visit(): the YAML reader, the printer and the
-// telemetry all walk the same list. `v.Field(name, &member, rule)`.
+// Each section describes its fields once, in Visit(): the YAML reader and writer (vsa/config_yaml)
+// and the tests walk the same list.
+// `v.Field(name, &member, rule)`. (Telemetry walks ControllerStatus's own Visit(), status.h.)
 
 /// The leaf springs and the rollers that slide along them.
 struct SpringConfig {
