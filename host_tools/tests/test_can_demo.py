@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: Apache-2.0
-"""vsa_host.can_demo's pure parts: the drives' stats line, the namespace checks, step and stiffness
-metrics, candump parsing and the bus's numbers, options and arguments. (The CAN session itself
+"""vsa_host.can_demo's pure parts: the drives' stats line, the namespace checks, candump
+parsing and the bus's numbers, options and arguments. (The CAN session itself
 runs in the vcan tier: tests/vcan/closed_loop.)"""
 from __future__ import annotations
 
@@ -11,8 +11,7 @@ import numpy as np
 import pytest
 
 from vsa_host import can_demo
-from vsa_host.can_demo import (BITS_PER_FRAME, CanSessionOptions, Frame, bus_numbers, parse_candump, parse_drive_stats,
-                               step_response, time_to_reach)
+from vsa_host.can_demo import BITS_PER_FRAME, CanSessionOptions, Frame, bus_numbers, parse_candump, parse_drive_stats
 
 
 def test_the_drives_stats_line_parses_with_each_node():
@@ -53,25 +52,6 @@ def test_the_private_namespace_command_makes_its_own_vcan_and_refuses_odd_names(
     assert "ip link add dev vcan7 type vcan" in script and "224.0.0.0/4 dev lo" in script
     with pytest.raises(can_demo.CanDemoError, match="interface name"):
         can_demo.private_can_argv(["true"], "vcan0; reboot")
-
-
-def test_step_response_settling_and_overshoot():
-    t = np.arange(0, 1.0, 0.002)
-    q = 0.5 * (1 - np.exp(-t / 0.02)) + 0.03 * np.exp(-((t - 0.2) / 0.03) ** 2)  # a bump 6 % over
-    r = step_response(t, q, 0.0, 0.5)
-    assert r.overshoot == pytest.approx(0.06, abs=0.005)
-    assert 0.2 < r.settle_s < 0.3
-    assert step_response(t, 0.4 * t, 0.0, 0.5).settle_s is None  # still outside at the end
-    down = step_response(t, 0.5 - q, 0.5, 0.0)  # the same step downwards
-    assert down.overshoot == pytest.approx(r.overshoot) and down.settle_s == pytest.approx(r.settle_s)
-
-
-def test_time_to_reach_is_the_last_entry_into_the_band():
-    t = np.array([0.0, 0.1, 0.2, 0.3, 0.4])
-    k = np.array([20.0, 900.0, 1050.0, 990.0, 1060.0])
-    assert time_to_reach(t, k, 1066.7) == pytest.approx(0.4)
-    assert time_to_reach(t, k, 1066.7, tolerance=0.08) == pytest.approx(0.2)
-    assert time_to_reach(t, k, 2000.0) is None
 
 
 def candump_line(t_s: float, can_id: int, data: bytes | None) -> str:

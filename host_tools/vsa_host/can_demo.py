@@ -54,10 +54,6 @@ STAGE_VAR = "VSA_CAN_DEMO_STAGE"
 ARPHRD_CAN = 280  # /sys/class/net/<if>/type of a CAN interface (linux/if_arp.h)
 BUS_BITRATE = 1_000_000  # classic CAN of the product (DESIGN.md)
 BITS_PER_FRAME = 135  # worst case of an 8-byte standard frame with stuffing (DESIGN.md)
-# CAN Simple command ids (odrive_protocol.h) the bus statistics name.
-CMD_NAMES = {0x01: "Heartbeat", 0x02: "Estop", 0x03: "Get_Error", 0x07: "Set_Axis_State",
-             0x09: "Get_Encoder_Estimates", 0x0B: "Set_Controller_Mode", 0x0E: "Set_Input_Torque",
-             0x18: "Clear_Errors", 0x1C: "Get_Torques", 0x00: "Get_Version"}
 SET_INPUT_TORQUE, GET_ENCODER_ESTIMATES = 0x0E, 0x09
 
 
@@ -361,37 +357,6 @@ class CanSession(Session):
 
 # ---------------------------------------------------------------------------------- analysis
 @dataclass
-class StepResult:
-    settle_s: float | None  # from the command to the last entry into the band (None: never settled)
-    overshoot: float        # beyond the target, as a fraction of the step
-    final_error_rad: float
-
-
-def step_response(t_s: np.ndarray, q_rad: np.ndarray, start_rad: float, target_rad: float,
-                  band: float = 0.02) -> StepResult:
-    """Settling (to within band of the step) and overshoot of q over t (seconds from the command)."""
-    step = target_rad - start_rad
-    error = (q_rad - target_rad) * np.sign(step)
-    outside = np.abs(error) > band * abs(step)
-    if not len(t_s) or outside[-1]:
-        settle = None
-    else:
-        idx = np.nonzero(outside)[0]
-        settle = float(t_s[idx[-1] + 1]) if len(idx) else float(t_s[0])
-    return StepResult(settle, float(max(0.0, error.max())) / abs(step) if len(t_s) else 0.0,
-                      float(q_rad[-1] - target_rad) if len(t_s) else float("nan"))
-
-
-def time_to_reach(t_s: np.ndarray, value: np.ndarray, target: float, tolerance: float = 0.02) -> float | None:
-    """First time after which value stays within tolerance (relative) of target; None if it ends outside."""
-    off = np.abs(value - target) > tolerance * abs(target)
-    if not len(t_s) or off[-1]:
-        return None
-    idx = np.nonzero(off)[0]
-    return float(t_s[idx[-1] + 1]) if len(idx) else float(t_s[0])
-
-
-@dataclass
 class Frame:
     t_s: float
     can_id: int
@@ -406,18 +371,14 @@ class Frame:
         return self.can_id & 0x1F
 
 
-_CANDUMP = re.compile(r"^\((?P<ts>[0-9.]+)\)\s+\S+\s+(?P<id>[0-9A-Fa-f]{3})#(?P<data>R\d*|[0-9A-Fa-f]*)$")
-
-
 def parse_candump(lines) -> list[Frame]:
-    """Standard-id frames of a candump -L capture (other lines are skipped: candump_check judges them)."""
-    frames = []
-    for line in lines:
-        m = _CANDUMP.match(line.strip())
-        if m:
-            data = None if m["data"].startswith("R") else bytes.fromhex(m["data"])
-            frames.append(Frame(float(m["ts"]), int(m["id"], 16), data))
-    return frames
+    """Classic standard-id frames of a candump -L capture, read with python-can's CanutilsLogReader
+    (other lines and frames are skipped: candump_check judges them)."""
+    from . import candump_check
+
+    return [Frame(msg.timestamp, msg.arbitration_id, None if msg.is_remote_frame else bytes(msg.data))
+            for _, _, msg, _ in candump_check.read_lines(lines)
+            if msg is not None and not (msg.is_extended_id or msg.is_error_frame or msg.is_fd)]
 
 
 @dataclass
@@ -440,7 +401,10 @@ def bus_numbers(frames: list[Frame], rate_hz: float, motor_nodes=(1, 2), estimat
     (lockstep drives answer every pair with one estimate per node)."""
     torques = [f for f in frames if f.cmd == SET_INPUT_TORQUE and f.node in motor_nodes and f.data is not None]
     cycles = len(torques) // len(motor_nodes)
-    names = Counter(CMD_NAMES.get(f.cmd, f"cmd_{f.cmd:#04x}") + ("?" if f.data is None else "") for f in frames)
+    from . import candump_check  # the DBC's names (cantools: slow to import in the VM, only here)
+
+    known = candump_check.command_names()
+    names = Counter(known.get(f.cmd, f"cmd_{f.cmd:#04x}") + ("?" if f.data is None else "") for f in frames)
     per_cycle = {k: v / cycles for k, v in sorted(names.items())} if cycles else {}
     fpc = len(frames) / cycles if cycles else 0.0
     trips = []
@@ -573,14 +537,11 @@ def run_demo(args: argparse.Namespace) -> int:
     text = demo.format_summary(summary).replace("vsa demo:", "vsa demo --hal can:", 1)
     out = asdict(summary)
     if args.candump:
-        import cantools  # slow to import in the VM: only with --candump
-
-        from . import candump_check
+        from . import candump_check  # cantools: slow to import in the VM, only with --candump
 
         shutil.copy(capture, args.out / "candump.log")
         lines = capture.read_text().splitlines()
-        report = candump_check.check_lines(lines, cantools.database.load_file(str(candump_check.default_dbc_path())),
-                                           {1, 2, 3})
+        report = candump_check.check_lines(lines, candump_check.default_dbc(), {1, 2, 3})
         bus = bus_numbers(parse_candump(lines), 1.0 / session.period_s)
         text += "\n" + format_bus(bus)
         text += (f"\n    DBC check: {report.frames} frames, all decode" if report.ok else

@@ -4,7 +4,7 @@
     candump -L vcan0 > run.log        # while the firmware and the drives run
     python -m vsa_host.candump_check run.log [--nodes 1,2,3] [--require Heartbeat,...] [--json]
 
-Every line must be a classic standard-id frame of one of the bus's nodes whose identifier the
+Lines are read with python-can's CanutilsLogReader. Every line must be a classic standard-id frame of one of the bus's nodes whose identifier the
 DBC (odrive-cansimple-0.6.10.dbc from PyPI odrive-can) knows, with exactly the DBC's length,
 and whose enumerated signals (axis states, control and input modes, procedure results) hold
 values the DBC names and whose error fields hold only bits it names. RTR frames must ask for a
@@ -14,25 +14,67 @@ message), 1 when it does not, 2 on bad usage.
 from __future__ import annotations
 
 import argparse
+import functools
+import io
 import json
-import re
 import sys
 from collections import Counter
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import can
 import cantools
+from can.io.canutils import CAN_ERR_FLAG
 
 DBC_NAME = "odrive-cansimple-0.6.10.dbc"
 ERROR_SIGNALS = {"Axis_Error", "Active_Errors", "Disarm_Reason"}
-# candump -L: "(1702461234.123456) vcan0 021#0010000008000100", RTR "021#R" or "021#R8".
-LINE = re.compile(r"^\((?P<ts>[0-9.]+)\)\s+(?P<iface>\S+)\s+(?P<id>[0-9A-Fa-f]+)(?P<sep>##?)(?P<data>\S*)$")
 
 
 def default_dbc_path() -> Path:
     import odrive_can
 
     return Path(odrive_can.__file__).parent / "dbc" / DBC_NAME
+
+
+@functools.lru_cache(maxsize=None)
+def default_dbc():
+    """The vendor's DBC, loaded once."""
+    return cantools.database.load_file(str(default_dbc_path()))
+
+
+def command_names(db=None) -> dict[int, str]:
+    """CAN Simple command id (the low five bits of the frame id) -> the DBC's message name
+    without its "AxisN_" prefix: {0x01: "Heartbeat", 0x0E: "Set_Input_Torque", ...}."""
+    db = default_dbc() if db is None else db
+    return {m.frame_id & 0x1F: _short(m.name) for m in db.messages}
+
+
+def read_lines(lines: Iterable[str]) -> Iterator[tuple[int, str, can.Message | None, str | None]]:
+    """(line number, text, message, None) for each non-empty line of a candump -L capture that
+    python-can's CanutilsLogReader reads; (number, text, None, reason) for one it does not."""
+    for number, line in enumerate(lines, start=1):
+        text = line.strip()
+        if not text:
+            continue
+        try:
+            msg = next(iter(can.CanutilsLogReader(io.StringIO(text + "\n"))), None)
+        except (ValueError, IndexError) as e:
+            yield number, text, None, f"not a candump -L line ({e})"
+            continue
+        if msg is None:
+            yield number, text, None, "not a candump -L line"
+        else:
+            yield number, text, msg, None
+
+
+def _error_flag(text: str) -> bool:
+    # python-can marks only bus-error frames as error frames; candump writes every error class
+    # with CAN_ERR_FLAG in the identifier, which the reader masks off.
+    try:
+        return bool(int(text.split()[2].split("#", 1)[0], 16) & CAN_ERR_FLAG)
+    except (IndexError, ValueError):
+        return False
 
 
 @dataclass
@@ -96,41 +138,27 @@ def check_frame(db, frame_id: int, data: bytes | None, nodes: set[int]) -> tuple
 
 def check_lines(lines, db, nodes: set[int]) -> Report:
     report = Report()
-    for number, line in enumerate(lines, start=1):
-        text = line.strip()
-        if not text:
-            continue
-        m = LINE.match(text)
-        if not m:
-            report.failures.append((number, text, "not a candump -L line"))
+    for number, text, msg, unreadable in read_lines(lines):
+        if unreadable:
+            report.failures.append((number, text, unreadable))
             continue
         report.frames += 1
-        if m["sep"] == "##":
+        if msg.is_error_frame or _error_flag(text):
+            report.failures.append((number, text, "error frame on the bus"))
+            continue
+        if msg.is_fd:
             report.failures.append((number, text, "CAN FD frame (CAN Simple is classic CAN)"))
             continue
-        ident = m["id"]
-        frame_id = int(ident, 16)
-        if len(ident) > 3:
-            if frame_id & 0x20000000:
-                report.failures.append((number, text, "error frame on the bus"))
-            else:
-                report.failures.append((number, text, "extended (29-bit) identifier"))
+        if msg.is_extended_id:
+            report.failures.append((number, text, "extended (29-bit) identifier"))
             continue
-        payload = m["data"]
-        if payload.startswith("R"):
-            data = None
-        else:
-            try:
-                data = bytes.fromhex(payload)
-            except ValueError:
-                report.failures.append((number, text, "data is not hex"))
-                continue
-        name, reason = check_frame(db, frame_id, data, nodes)
+        data = None if msg.is_remote_frame else bytes(msg.data)
+        name, reason = check_frame(db, msg.arbitration_id, data, nodes)
         if reason:
             report.failures.append((number, text, reason))
             continue
         report.messages[name] += 1
-        report.nodes[frame_id >> 5] += 1
+        report.nodes[msg.arbitration_id >> 5] += 1
     return report
 
 

@@ -21,14 +21,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import attach, netns
+from . import attach, metrics, netns
 from .paths import DEFAULT_CONFIG, ROOT
 from .progress import SimProgress
 from .session import SIM_CONFIG, CommandResult, Session, SessionError, SessionOptions
 from .telemetry import Columns, fault_names, window
 
 DEFAULT_OUT = ROOT / "out" / "demo"
-STIFFNESS_TOLERANCE = 0.05   # "reached": within 5 % of the commanded stiffness
+STIFFNESS_TOLERANCE = 0.05   # "reached": within 5 % of the stiffness step (vsa_host.metrics)
 SETTLED_TAIL = 0.3           # averages over the last 30 % of a phase
 REALTIME_FEEDBACK_TIMEOUT_S = 0.1  # measured here: worst wake-up lateness 21-30 ms (PLATFORM.md)
 RECORD_CHANNELS = "VSA_(COMMAND|TELEMETRY|EVENTS|PLANT_STATE)"
@@ -127,16 +127,13 @@ def _tail(cols: Columns, run: PhaseRun, fraction: float) -> Columns:
 
 
 def _time_to_stiffness(tel: Columns, run: PhaseRun) -> float | None:
+    """metrics.settle_time of the estimated stiffness, from its value at the command to the
+    phase's target, within STIFFNESS_TOLERANCE of that step; from the command."""
     w = window(tel, run.t_from_s, run.t_to_s)
     if not len(w["t_s"]):
         return None
-    target = w["stiffness_target_Nm_per_rad"][-1]
-    off = np.abs(w["k_Nm_per_rad"] - target) > STIFFNESS_TOLERANCE * target
-    if off[-1]:
-        return None
-    last_off = np.nonzero(off)[0]
-    t_in = w["t_s"][last_off[-1] + 1] if len(last_off) else w["t_s"][0]
-    return float(t_in - run.t_from_s)
+    return metrics.settle_time(w["t_s"] - run.t_from_s, w["k_Nm_per_rad"], start=float(w["k_Nm_per_rad"][0]),
+                               target=float(w["stiffness_target_Nm_per_rad"][-1]), tol=STIFFNESS_TOLERANCE)
 
 
 def _contact_mask(tel: Columns, state: Columns) -> np.ndarray:
@@ -242,7 +239,7 @@ def sanity_failures(tel: Columns, s: Summary, params: DemoParams) -> list[str]:
     for name, t in s.time_to_stiffness_s.items():
         if t["time_s"] is None:
             fails.append(f"{name}: stiffness {t['target_Nm_per_rad']:.1f} N·m/rad not reached within "
-                         f"{STIFFNESS_TOLERANCE:.0%}")
+                         f"{STIFFNESS_TOLERANCE:.0%} of the step")
     soft, stiff = s.wall_torque_Nm.get("wall_soft"), s.wall_torque_Nm.get("wall_stiff")
     if soft and stiff and not abs(stiff["estimate_Nm"]) > abs(soft["estimate_Nm"]) > 0.1:
         fails.append(f"torque at the wall: stiff {stiff['estimate_Nm']:.2f} N·m should exceed soft "
@@ -272,7 +269,7 @@ def format_summary(s: Summary) -> str:
                          f"{link}   at rest {t['final_link_error_rad'] * 1e3:+.3f}  [mrad]")
     if "press_torque_error_Nm" in s.tracking:
         lines.append(f"    press    torque error {s.tracking['press_torque_error_Nm']:+.3f} N·m (settled)")
-    lines.append("  time to each stiffness (within 5 %):")
+    lines.append(f"  time to each stiffness (settled within {STIFFNESS_TOLERANCE:.0%} of the step):")
     for name, t in s.time_to_stiffness_s.items():
         got = f"{t['time_s'] * 1e3:6.0f} ms" if t["time_s"] is not None else "not reached"
         clamp = "" if t["target_Nm_per_rad"] is None or abs(t["target_Nm_per_rad"] - t["commanded_Nm_per_rad"]) < 1e-6 \

@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from vsa_host import lcm_util, netns
+from vsa_host import lcm_util, metrics, netns
 from vsa_host.paths import BUILD, ROOT
 
 FIRMWARE = BUILD / "firmware" / "app" / "vsa_firmware"
@@ -207,21 +207,18 @@ def step_response(workdir: Path, k: float, enable_first: bool) -> list[tuple]:
         truth = {m.cycle: m for m in states}
         missing = [c for c in range(c0, c0 + 1001) if c not in truth]
         check(not missing, f"k={k}: {len(missing)} plant states lost, first at cycle {missing[:1]}")
-        settle_s, overshoot = -1.0, 0.0
-        for i in range(1, 1001):
-            error = truth[c0 + i].q_l_rad - STEP_RAD
-            overshoot = max(overshoot, error)
-            if abs(error) > 0.02 * STEP_RAD:
-                settle_s = -1.0
-            elif settle_s < 0.0:
-                settle_s = i * 1e-3
+        # vsa_host.metrics' definition, 2 % of the step, over the cycles after the command's.
+        cycles = range(c0 + 1, c0 + 1001)
+        r = metrics.step_response([(c - c0) * 1e-3 for c in cycles], [truth[c].q_l_rad for c in cycles], 0.0, STEP_RAD,
+                                  tol=0.02)
         end = truth[c0 + 1000]
         how = "enabled 0.4 s before" if enable_first else "from rest"
-        print(f"step k={k:g} ({how}): settled in {settle_s:.3f} s, overshoot {100 * overshoot / STEP_RAD:.2f} %, "
+        settled = f"{r.settle_s:.3f} s" if r.settle_s is not None else "never"
+        print(f"step k={k:g} ({how}): settled in {settled}, overshoot {100 * r.overshoot:.2f} %, "
               f"q_m1 {end.q_m1_rad:.4f} rad, q_l {end.q_l_rad:.4f} rad, k {end.k_Nm_per_rad:.1f} N m/rad")
-        check(settle_s > 0.0, f"k={k}: never settled")
-        check(settle_s <= 0.5, f"k={k}: settled in {settle_s:.3f} s > 0.5 s")
-        check(overshoot <= 0.10 * STEP_RAD, f"k={k}: overshoot {100 * overshoot / STEP_RAD:.2f} % > 10 %")
+        check(r.settle_s is not None, f"k={k}: never settled")
+        check(r.settle_s <= 0.5, f"k={k}: settled in {settled} > 0.5 s")
+        check(r.overshoot <= 0.10, f"k={k}: overshoot {100 * r.overshoot:.2f} % > 10 %")
         check(abs(end.q_m1_rad - STEP_RAD) < 0.002 and abs(end.q_l_rad - STEP_RAD) < 0.002,
               f"k={k}: ended at q_m1 {end.q_m1_rad:.4f}, q_l {end.q_l_rad:.4f} rad, not on the equilibrium")
         check(all(m.faults == 0 for m in rig.telemetry), f"k={k}: a fault was raised")

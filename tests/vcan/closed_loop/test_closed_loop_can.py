@@ -17,9 +17,8 @@ import cantools
 import numpy as np
 import pytest
 
-from vsa_host import candump_check
-from vsa_host.can_demo import (BusNumbers, CanSession, CanSessionOptions, bus_numbers, format_bus, parse_candump,
-                               step_response, time_to_reach)
+from vsa_host import candump_check, metrics
+from vsa_host.can_demo import BusNumbers, CanSession, CanSessionOptions, bus_numbers, format_bus, parse_candump
 
 STEP_RAD = 0.5
 K_SOFT = 22.0          # the softest end (about 22 N m/rad at x_r = 55 mm)
@@ -77,11 +76,11 @@ def run(tmp_path_factory) -> Run:
 
 def check_step(run: Run, name: str, next_name: str, start_rad: float, target_rad: float) -> None:
     w = run.phase(name, next_name)
-    r = step_response(w["t_s"], w["q_l_rad"], start_rad, target_rad)
+    r = metrics.step_response(w["t_s"], w["q_l_rad"], start_rad, target_rad, tol=0.02)
     k = float(np.mean(w["k_Nm_per_rad"]))
     settle = f"{r.settle_s:.3f} s" if r.settle_s is not None else "never"
     print(f"\n{name}: k = {k:.1f} N m/rad, settled (2 %) in {settle}, overshoot {100 * r.overshoot:.2f} %, "
-          f"final error {r.final_error_rad * 1e3:+.3f} mrad")
+          f"final error {r.final_error * 1e3:+.3f} mrad")
     assert r.settle_s is not None, f"{name}: the link never settled within 2 % of the step"
     assert r.settle_s <= 0.5
     assert r.overshoot <= 0.10
@@ -107,10 +106,12 @@ def test_full_range_stiffness_change_reaches_its_target_and_the_equilibrium_stay
     w = run.phase("stiffen", "step_stiff")
     target = float(w["stiffness_target_Nm_per_rad"][-1])
     assert target > 1000.0  # the stiffest end the roller travel allows
-    t = time_to_reach(w["t_s"], w["k_Nm_per_rad"], target)
+    start = float(w["k_Nm_per_rad"][0])
+    t = metrics.settle_time(w["t_s"], w["k_Nm_per_rad"], start, target, tol=0.02)
     reached = f"{t:.3f} s" if t is not None else "never"
-    print(f"\nstiffen: {K_SOFT:g} -> {target:.1f} N m/rad (asked {K_STIFF_ASK:g}): within 2 % after {reached}")
-    assert t is not None, f"the stiffness did not reach {target:.1f} N m/rad within 2 %"
+    print(f"\nstiffen: {start:.1f} -> {target:.1f} N m/rad (asked {K_STIFF_ASK:g}): settled within 2 % of the step "
+          f"after {reached}")
+    assert t is not None, f"the stiffness did not settle to {target:.1f} N m/rad within 2 % of the step"
     assert t <= 0.3  # "a full-range stiffness change in about 0.25 s" (DESIGN.md)
     assert float(np.max(np.abs(w["q_l_rad"] - STEP_RAD))) < 0.005
 
