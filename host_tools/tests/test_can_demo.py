@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vsa_host import can_demo
+from vsa_host import can_demo, plants
 from vsa_host.can_demo import BITS_PER_FRAME, CanSessionOptions, Frame, bus_numbers, parse_candump, parse_drive_stats
 
 
@@ -35,14 +35,14 @@ def test_this_hosts_namespace_is_not_private_but_a_namespace_of_lo_and_can_is(mo
     for name, kind in (("lo", 772), ("vcan0", 280), ("vcan1", 280)):
         (net / name).mkdir(parents=True)
         (net / name / "type").write_text(f"{kind}\n")
-    real_listdir = can_demo.os.listdir
-    monkeypatch.setattr(can_demo.os, "listdir",
+    real_listdir = plants.os.listdir
+    monkeypatch.setattr(plants.os, "listdir",
                         lambda p: real_listdir(net) if p == "/sys/class/net" else real_listdir(p))
-    monkeypatch.setattr(can_demo, "_interface_type", lambda n: int((net / n / "type").read_text()))
-    assert can_demo.in_private_can_netns()
+    monkeypatch.setattr(plants, "_interface_type", lambda n: int((net / n / "type").read_text()))
+    assert plants.in_private_can_netns()
     (net / "eth0").mkdir()
     (net / "eth0" / "type").write_text("1\n")
-    assert not can_demo.in_private_can_netns()
+    assert not plants.in_private_can_netns()
 
 
 def test_the_private_namespace_command_makes_its_own_vcan_and_refuses_odd_names():

@@ -13,72 +13,44 @@ numbers, writes summary.json and telemetry.csv (and the candump capture with --c
 --out, and exits 0; 1 when the session fails its sanity checks, 2 on bad arguments or a process
 that died.
 
-The CanSession class below is also the vcan closed-loop tier's harness (tests/vcan/closed_loop).
-Times are the plant's: telemetry cycles times the control period (the drives step the plant once
-per cycle), whatever clock the firmware's loop runs on.
+The session is a vsa_host.session.Session of CanSessionOptions: its plant backend is
+plants.CanDrives and its time base timebase.CycleClock (the plant's time: telemetry cycles times
+the control period, whatever clock the firmware's loop runs on). The vcan closed-loop tier
+(tests/vcan/closed_loop) runs the same session, with its own fault-injection harness there.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import os
-import queue
 import re
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
-import threading
-import time
 from collections import Counter
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from . import demo, lcm_util, telemetry
-from .paths import ROOT, binary
-from .session import (FIRMWARE_BINARY, LOCKSTEP_NICENESS, Child, Session, SessionError, SessionOptions, _child_setup,
-                      with_overrides)
+from . import demo
+from .paths import ROOT
+from .plants import (DRIVES_BINARY, VCAN_ACTUATOR, VCAN_BUS, CanDemoError, CanDrives,  # noqa: F401 (the public API)
+                     CanSessionOptions, DrivesChild, in_private_can_netns, parse_drive_stats)
+from .session import Session, SessionError
 
-VCAN_ACTUATOR = ROOT / "tests" / "vcan" / "vcan_actuator.yaml"
-VCAN_BUS = ROOT / "tests" / "vcan" / "closed_loop" / "can_bus_closed_loop.yaml"
 VCAN_RUN = ROOT / "host_tools" / "vm" / "vcan-run"
-DRIVES_BINARY = "sim_plant/can_drives/vsa_can_drives"
 DEFAULT_OUT = ROOT / "out" / "demo-can"
 # Set in the re-executed program: "vm" inside vcan-run, "netns" inside the private namespace.
 STAGE_VAR = "VSA_CAN_DEMO_STAGE"
 
-ARPHRD_CAN = 280  # /sys/class/net/<if>/type of a CAN interface (linux/if_arp.h)
 BUS_BITRATE = 1_000_000  # classic CAN of the product (DESIGN.md)
 BITS_PER_FRAME = 135  # worst case of an 8-byte standard frame with stuffing (DESIGN.md)
 SET_INPUT_TORQUE, GET_ENCODER_ESTIMATES = 0x0E, 0x09
 
 
-class CanDemoError(RuntimeError):
-    """The CAN run cannot be set up (no vcan, a namespace that could leak LCM); says what to do."""
-
-
 # ---------------------------------------------------------------------------------- namespace
-def _interface_type(name: str) -> int:
-    try:
-        return int(Path(f"/sys/class/net/{name}/type").read_text())
-    except (OSError, ValueError):
-        return -1
-
-
-def in_private_can_netns() -> bool:
-    """True when this network namespace has nothing LCM's multicast could leave by: the loopback
-    and CAN interfaces only (a vcan-run VM, or a namespace made by private_can_argv)."""
-    try:
-        names = os.listdir("/sys/class/net")
-    except OSError:
-        return False
-    return "lo" in names and all(n == "lo" or _interface_type(n) == ARPHRD_CAN for n in names)
-
-
 def private_can_argv(argv: list[str], iface: str = "vcan0") -> list[str]:
     """argv run in a fresh network namespace (unshare -n, as root) with the loopback up, multicast
     routed to it, and a vcan interface `iface` of its own."""
@@ -101,258 +73,6 @@ def setup_loopback_multicast() -> None:
         done = subprocess.run(cmd, capture_output=True, text=True)
         if done.returncode != 0 and "File exists" not in done.stderr:
             raise CanDemoError(f"{' '.join(cmd)} failed: {done.stderr.strip()}")
-
-
-# ---------------------------------------------------------------------------------- the drives
-_STATS = re.compile(r"(\w+)=(\S+)")
-
-
-def parse_drive_stats(line: str) -> dict:
-    """vsa_can_drives' "stats steps=.. rx=.. ignored=.. node1=STATE/0xERR[/silent] ..." line as
-    {"steps": int, ..., "nodes": {1: {"state": "IDLE", "error": int, "silent": bool}, ...}}."""
-    if not line.startswith("stats "):
-        raise ValueError(f"not a stats line: {line!r}")
-    out: dict = {"nodes": {}}
-    for key, value in _STATS.findall(line):
-        if key.startswith("node") and key[4:].isdigit():
-            parts = value.split("/")
-            out["nodes"][int(key[4:])] = {"state": parts[0], "error": int(parts[1], 16) if len(parts) > 1 else 0,
-                                          "silent": "silent" in parts[2:]}
-        else:
-            out[key] = int(value)
-    return out
-
-
-class DrivesChild(Child):
-    """vsa_can_drives with its test-control channel (--control-stdin): lines to its stdin, its
-    answers ("ready", "ok", "stats", "error") read from its stdout, which also goes to its log."""
-
-    def __init__(self, argv: list[str], log_path: Path, niceness: int = 0):
-        self.name = "vsa_can_drives"
-        self.argv = argv
-        self.log_path = log_path
-        self._log = open(log_path, "wb")
-        self.proc = subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._log,
-                                     start_new_session=True, preexec_fn=_child_setup(niceness))
-        self.pid = self.proc.pid
-        self._lines: queue.Queue[str | None] = queue.Queue()
-        self._reader = threading.Thread(target=self._read, name="drives-stdout", daemon=True)
-        self._reader.start()
-
-    def _read(self) -> None:
-        for raw in self.proc.stdout:
-            self._log.write(raw)
-            self._log.flush()
-            self._lines.put(raw.decode(errors="replace").rstrip("\n"))
-        self._lines.put(None)
-
-    def expect(self, prefix: str, timeout_s: float) -> str:
-        """The next line starting with prefix; SessionError on "error ...", exit or timeout."""
-        deadline = time.monotonic() + timeout_s
-        while True:
-            try:
-                line = self._lines.get(timeout=max(0.0, deadline - time.monotonic()))
-            except queue.Empty:
-                raise SessionError(f"vsa_can_drives did not answer '{prefix} ...' within {timeout_s:g} s") from None
-            if line is None:
-                self.proc.wait()
-                raise SessionError(self.describe_exit())
-            if line.startswith(prefix):
-                return line
-            if line.startswith("error"):
-                raise SessionError(f"vsa_can_drives refused a control line: {line}")
-
-    def control(self, line: str, timeout_s: float = 30.0) -> str:
-        """Sends one control line (silence/resume/error/fault/repair TARGET ...) and waits for its ok."""
-        self.proc.stdin.write((line + "\n").encode())
-        self.proc.stdin.flush()
-        return self.expect("ok", timeout_s)
-
-    def stats(self, timeout_s: float = 30.0) -> dict:
-        self.proc.stdin.write(b"stats\n")
-        self.proc.stdin.flush()
-        return parse_drive_stats(self.expect("stats", timeout_s))
-
-    def stop(self, timeout_s: float = 5.0) -> int | None:
-        code = super().stop(timeout_s)
-        self._reader.join(timeout=timeout_s)
-        return code
-
-
-# ---------------------------------------------------------------------------------- the session
-def firmware_program(options: "CanSessionOptions") -> Path:
-    """The vsa_firmware a session runs: options.firmware_binary, else the build's."""
-    return Path(options.firmware_binary) if options.firmware_binary is not None else binary(FIRMWARE_BINARY)
-
-
-@dataclass
-class CanSessionOptions(SessionOptions):
-    """A Session whose plant is vsa_can_drives on a SocketCAN interface. `clock` is the firmware's
-    loop: "lockstep" (paced by the drives' estimates: deterministic) or "realtime" (its own rate; the
-    drives still step the plant once per cycle)."""
-
-    clock: str = "lockstep"
-    config: Path = VCAN_ACTUATOR
-    iface: str = "vcan0"
-    can_config: Path = VCAN_BUS
-    telemetry_rate_hz: float = 0.0       # lockstep; 0: the config's control.telemetry_rate_hz
-    realtime_telemetry_rate_hz: float = 100.0  # realtime: the loop does not wait for this side, and
-                                         # Python in the VM cannot take every cycle of it
-    drives_lockstep: bool = True         # the plant steps once per torque pair (else: in real time)
-    small_spring: bool = True            # the closed-form spring as the plant's truth: starts in
-                                         # a second in the VM, where the elastica table takes long
-    candump: Path | None = None          # capture the bus with candump -L into this file
-    firmware_binary: Path | None = field(  # another vsa_firmware than the build's (one under review)
-        default_factory=lambda: Path(os.environ["VSA_FIRMWARE_BINARY"]) if os.environ.get("VSA_FIRMWARE_BINARY")
-        else None)
-    start_timeout_s: float = 120.0       # VM: drives, bring-up, first telemetry
-    stall_timeout_s: float = 20.0        # VM: freezes, and a silent drive costs read_timeout_s a cycle
-    drives_args: list[str] = field(default_factory=list)
-
-    def check(self) -> None:
-        # The base class's checks, with "the config's telemetry rate" standing in for 0.
-        SessionOptions.check(replace(self, telemetry_rate_hz=self.telemetry_rate_hz or 1.0))
-        if not Path(self.can_config).is_file():
-            raise ValueError(f"can_config {self.can_config}: no such file")
-        if self.telemetry_rate_hz < 0:
-            raise ValueError(f"telemetry_rate_hz {self.telemetry_rate_hz}: must be >= 0 (0: the config's)")
-        if not self.realtime_telemetry_rate_hz > 0:
-            raise ValueError(f"realtime_telemetry_rate_hz {self.realtime_telemetry_rate_hz}: must be > 0")
-
-
-class CanSession(Session):
-    """vsa_can_drives (--lockstep unless options.drives_lockstep is off) and vsa_firmware --hal can on
-    one SocketCAN interface, commands and telemetry over LCM, the drives' test-control channel at
-    .drives. Needs a private CAN namespace (in_private_can_netns) unless options.private_netns is
-    False. Times are the plant's: cycles x the control period (with lockstep drives, exactly)."""
-
-    def __init__(self, options: CanSessionOptions):
-        super().__init__(options)
-        control = yaml.safe_load(Path(self.config_path).read_text())["control"]
-        self.period_s = 1.0 / float(control["rate_hz"])
-        self.telemetry_rate_hz = (options.realtime_telemetry_rate_hz if options.clock == "realtime" else
-                                  options.telemetry_rate_hz or float(control["telemetry_rate_hz"]))
-        self.drives: DrivesChild | None = None
-        self.firmware: Child | None = None
-        self.candump: Child | None = None
-        self.stopped: dict[str, int | None] = {}
-
-    def start(self) -> None:
-        o = self.options
-        if o.private_netns and not in_private_can_netns():
-            raise CanDemoError("the CAN session's LCM must stay in a private namespace holding only lo and CAN "
-                               "interfaces (run under host_tools/vm/vcan-run, or vsa_host.can_demo.private_can_argv)")
-        import lcm
-
-        self._lc = lcm.LCM(o.lcm_url)
-        self._recorder = lcm_util.Recorder(self._lc, [lcm_util.TELEMETRY, lcm_util.EVENTS])
-        if o.candump is not None:
-            Path(o.candump).parent.mkdir(parents=True, exist_ok=True)
-            self.candump = Child("candump", ["candump", "-L", "-r", "4194304", o.iface], Path(o.candump))
-            self.children.append(self.candump)
-        # In lockstep the pair runs as fast as it can; niced, it leaves this process the CPU it needs
-        # to keep up with the telemetry (one vCPU in the VM), as vsa_host.session does.
-        niceness = LOCKSTEP_NICENESS if o.clock == "lockstep" else 0
-        self.drives = DrivesChild(self.drives_argv(), self.log_dir / "vsa_can_drives.log", niceness)
-        self.children.append(self.drives)
-        self.drives.expect("ready", o.start_timeout_s)
-        self._start("vsa_firmware", self.firmware_argv(), niceness)
-        self.firmware = self.children[-1]
-        self._last_telemetry_wall = time.monotonic()
-        self._wait_wall(lambda: self._telemetry_count > 0, o.start_timeout_s,
-                        "the firmware's first telemetry (CAN bring-up, then the loop)", stall_ok=True)
-
-    @property
-    def sim_config_path(self) -> Path:
-        """The plant simulator's config (a copy with a wall at wall_angle_rad, if set)."""
-        o = self.options
-        if o.wall_angle_rad is None:
-            return Path(o.sim_config)
-        path = self.log_dir / "sim_plant.yaml"
-        if not path.exists():
-            wall = {"environment.kind": 2, "environment.wall.angle_rad": float(o.wall_angle_rad)}
-            path.write_text(with_overrides(Path(o.sim_config), wall))
-        return path
-
-    def drives_argv(self) -> list[str]:
-        o = self.options
-        argv = [str(binary(DRIVES_BINARY)), "--iface", o.iface, "--control-stdin",
-                "--actuator-config", str(self.config_path), "--sim-config", str(self.sim_config_path),
-                "--can-config", str(o.can_config)]
-        if o.drives_lockstep:
-            argv.append("--lockstep")
-        if o.small_spring:
-            argv.append("--small-spring")
-        return argv + list(o.drives_args)
-
-    @property
-    def firmware_program(self) -> Path:
-        return firmware_program(self.options)
-
-    def firmware_argv(self) -> list[str]:
-        o = self.options
-        argv = [str(self.firmware_program), "--config", str(self.config_path), "--hal", "can", "--iface", o.iface,
-                "--can-config", str(o.can_config), "--lcm-url", o.lcm_url,
-                "--telemetry-rate-hz", f"{self.telemetry_rate_hz:g}"]
-        if o.clock == "lockstep":
-            argv.append("--lockstep")
-        return argv + list(o.firmware_args)
-
-    def stop(self) -> dict[str, int | None]:
-        codes = super().stop()
-        self.stopped.update(codes)
-        return codes
-
-    def kill_firmware(self) -> int | None:
-        """SIGKILL to the firmware (by its PID): no Stop frames, no goodbye. Returns its status."""
-        child = self.firmware
-        if child is None or not child.alive():
-            raise SessionError("the firmware is not running")
-        child.proc.send_signal(signal.SIGKILL)
-        child.proc.wait()
-        self.children.remove(child)
-        self.stopped["vsa_firmware"] = child.proc.returncode
-        return child.proc.returncode
-
-    # The plant's clock: one control period per cycle.
-    @property
-    def now_s(self) -> float:
-        latest = self.latest if self._recorder is not None else None
-        return latest.cycle * self.period_s if latest is not None else 0.0
-
-    @property
-    def elapsed_s(self) -> float:
-        msgs = self._recorder_messages(lcm_util.TELEMETRY)
-        return (msgs[-1].cycle - msgs[0].cycle) * self.period_s if msgs else 0.0
-
-    def time_of(self, result) -> float:
-        """When the firmware took a command, in telemetry()'s t_s."""
-        msgs = self._recorder_messages(lcm_util.TELEMETRY)
-        return (result.cycle - msgs[0].cycle) * self.period_s if msgs else 0.0
-
-    def telemetry(self) -> telemetry.Columns:
-        cols = super().telemetry()
-        if len(cols.get("t_s", ())):
-            cols["t_s"] = (cols["cycle"] - cols["cycle"][0]) * self.period_s
-        return cols
-
-    def _after_messages(self) -> None:
-        # Take everything that has arrived first: one message per pump cannot keep up with a
-        # cycle-rate telemetry stream in the VM, and command answers would queue behind it.
-        while self._lc.handle_timeout(0) > 0:
-            pass
-        super()._after_messages()
-
-    def plant_state(self) -> telemetry.Columns:
-        return {"t_s": np.zeros(0)}  # the drives report only what real drives would
-
-    def wait_cycles(self, until, timeout_s: float, what: str) -> None:
-        """Handles messages until until(latest telemetry) holds; bounded in wall time."""
-        self._wait_wall(lambda: self.latest is not None and bool(until(self.latest)), timeout_s, what)
-
-    def wait_wall(self, condition, timeout_s: float, what: str) -> None:
-        """Handles messages (heartbeats keep going) until condition() holds; bounded in wall time."""
-        self._wait_wall(condition, timeout_s, what)
 
 
 # ---------------------------------------------------------------------------------- analysis
@@ -521,16 +241,17 @@ def run_demo(args: argparse.Namespace) -> int:
                                 sim_config=args.sim_config, wall_angle_rad=params.wall_angle_rad,
                                 log_dir=args.out / "logs", candump=capture if args.candump else None)
     try:
-        session = CanSession(options)
+        session = Session(options)
         with session:
-            print(f"vsa demo --hal can: drives pid {session.drives.pid}, firmware pid {session.firmware.pid} on "
-                  f"{options.iface}, {1 / session.period_s:g} Hz, firmware clock {options.clock}, drives in lockstep, "
+            print(f"vsa demo --hal can: drives pid {session.plant.drives.pid}, firmware pid "
+                  f"{session.pids()['vsa_firmware']} on {options.iface}, {1 / session.plant.period_s:g} Hz, firmware "
+                  f"clock {options.clock}, drives in lockstep, "
                   f"wall at {params.wall_angle_rad:g} rad", file=sys.stderr)
             runs = demo.run_script(session, params)
         # Stopped first: the analysis takes a while in the VM, and the bus's numbers are the script's.
         tel = session.telemetry()
         summary = demo.summarize(tel, session.plant_state(), runs, session, params)
-        summary.loop["firmware_exit"] = session.stopped.get("vsa_firmware")
+        summary.loop["firmware_exit"] = session.exit_codes.get("vsa_firmware")
     except (SessionError, CanDemoError, ValueError) as e:
         print(f"vsa demo --hal can: error: {e}", file=sys.stderr)
         return 2
@@ -542,7 +263,7 @@ def run_demo(args: argparse.Namespace) -> int:
         shutil.copy(capture, args.out / "candump.log")
         lines = capture.read_text().splitlines()
         report = candump_check.check_lines(lines, candump_check.default_dbc(), {1, 2, 3})
-        bus = bus_numbers(parse_candump(lines), 1.0 / session.period_s)
+        bus = bus_numbers(parse_candump(lines), 1.0 / session.plant.period_s)
         text += "\n" + format_bus(bus)
         text += (f"\n    DBC check: {report.frames} frames, all decode" if report.ok else
                  f"\n    DBC check FAILED: {len(report.failures)} of {report.frames} frames, "

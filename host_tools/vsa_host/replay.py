@@ -124,7 +124,7 @@ def replay(rec: Recorded, options: SessionOptions) -> tuple[telemetry.Columns, l
             tick(s.latest.cycle / 1000.0)
         s.wait(3600.0, until=lambda t: t.cycle >= end_cycle + 50)
         tel = s.telemetry()
-        s._wait_wall(lambda: all(r.cycle for r, _ in sent), 5.0, "the answers to the replayed commands")
+        s.wait_wall(lambda: all(r.cycle for r, _ in sent), 5.0, "the answers to the replayed commands")
     return tel, [r.cycle for r, _ in sent]
 
 

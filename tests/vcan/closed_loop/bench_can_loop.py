@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from vsa_host import can_demo
-from vsa_host.can_demo import CanSession, CanSessionOptions, bus_numbers, format_bus, parse_candump
+from vsa_host.can_demo import CanSessionOptions, bus_numbers, format_bus, parse_candump
 from vsa_host.paths import ROOT
-from vsa_host.session import with_overrides
+from vsa_host.session import Session, with_overrides
 
 # The VM cannot hold the product's timeouts (PLATFORM.md): these ride through its freezes, and
 # change nothing on the bus.
@@ -48,7 +48,7 @@ def run(name: str, out: Path, configs: Path, seconds: float, clock: str, drives_
     options = CanSessionOptions(clock=clock, config=configs / "actuator_1kHz.yaml", can_config=bus_config,
                                 drives_lockstep=drives_lockstep, log_dir=out / name, candump=capture,
                                 telemetry_rate_hz=100.0, realtime_telemetry_rate_hz=100.0)
-    with CanSession(options) as s:
+    with Session(options) as s:
         s.command("position", equilibrium_rad=0.0, stiffness_Nm_per_rad=100.0)
         s.wait(seconds)
         tel = s.telemetry()

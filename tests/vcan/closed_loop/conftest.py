@@ -5,7 +5,7 @@ all inside a private network namespace (private_can.sh, run through host_tools/v
 
 Each session's logs go to $VSA_VCAN_OUT/<test> (a --share-rw folder of the VM; default: pytest's
 temporary folder). Waits are bounded and event-driven (LCM, the drives' answers, CAN frames);
-the tests' helpers are in can_helpers.py.
+the test harness (fault injection, a killed firmware, heartbeats) is harness.py.
 """
 from __future__ import annotations
 

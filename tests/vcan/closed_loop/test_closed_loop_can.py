@@ -18,7 +18,10 @@ import numpy as np
 import pytest
 
 from vsa_host import candump_check, metrics
-from vsa_host.can_demo import BusNumbers, CanSession, CanSessionOptions, bus_numbers, format_bus, parse_candump
+from harness import drives_stats
+from vsa_host.can_demo import BusNumbers, bus_numbers, format_bus, parse_candump
+from vsa_host.plants import CanSessionOptions
+from vsa_host.session import Session
 
 STEP_RAD = 0.5
 K_SOFT = 22.0          # the softest end (about 22 N m/rad at x_r = 55 mm)
@@ -53,7 +56,7 @@ def run(tmp_path_factory) -> Run:
     capture = out / "candump.log"  # on the VM's tmpfs: candump keeps up there (9p is slow)
     options = CanSessionOptions(clock="lockstep", log_dir=out / "logs", candump=capture)
     starts, reasons = {}, {}
-    with CanSession(options) as s:
+    with Session(options) as s:
         def phase(name, equilibrium_rad, k):
             result = s.command("position", equilibrium_rad=equilibrium_rad, stiffness_Nm_per_rad=k)
             starts[name], reasons[name] = s.time_of(result), result.reason_name
@@ -63,9 +66,9 @@ def run(tmp_path_factory) -> Run:
         phase("step_soft", STEP_RAD, K_SOFT)
         phase("stiffen", STEP_RAD, K_STIFF_ASK)
         phase("step_stiff", 0.0, K_STIFF_ASK)
-        drives = s.drives.stats()
+        drives = drives_stats(s)
         tel = s.telemetry()
-        period_s = s.period_s
+        period_s = s.plant.period_s
     lines = capture.read_text().splitlines()
     if os.environ.get("VSA_VCAN_OUT"):  # keep the run for a look afterwards
         shutil.copytree(out, os.path.join(os.environ["VSA_VCAN_OUT"], "closed_loop"), dirs_exist_ok=True)
@@ -102,7 +105,7 @@ def test_soft_step_settles_within_2_percent_in_half_a_second_with_at_most_10_per
     check_step(run, "step_soft", "stiffen", 0.0, STEP_RAD)
 
 
-def test_full_range_stiffness_change_reaches_its_target_and_the_equilibrium_stays(run: Run):
+def test_full_range_stiffness_change_settles_to_2_percent_of_the_step_in_0_3_s_and_the_link_stays_within_5_mrad(run: Run):
     w = run.phase("stiffen", "step_stiff")
     target = float(w["stiffness_target_Nm_per_rad"][-1])
     assert target > 1000.0  # the stiffest end the roller travel allows

@@ -12,11 +12,12 @@ import subprocess
 
 import numpy as np
 import pytest
-from can_helpers import (AXIS_CLOSED_LOOP, AXIS_IDLE, ERROR_WATCHDOG_TIMER_EXPIRED, IFACE, WAIT_S, HeartbeatListener,
-                         telemetry_t)
+from harness import (AXIS_CLOSED_LOOP, AXIS_IDLE, ERROR_WATCHDOG_TIMER_EXPIRED, IFACE, WAIT_S, HeartbeatListener,
+                     drives_control, drives_stats, kill_firmware, telemetry_t)
 
 from vsa_host import lcm_util
-from vsa_host.can_demo import CanSession, CanSessionOptions
+from vsa_host.plants import CanSessionOptions
+from vsa_host.session import Session
 
 K_HOLD = 100.0
 CURRENT_LIMIT_VIOLATION = 0x1000  # an ODrive axis error the DBC names
@@ -33,19 +34,19 @@ UNKNOWN_IDS = ["0A9#0000000000000000", "7FF#DEADBEEF", "1ABCDEF0#00"]
 
 @pytest.fixture()
 def session(out_dir):
-    with CanSession(CanSessionOptions(log_dir=out_dir)) as s:
+    with Session(CanSessionOptions(log_dir=out_dir)) as s:
         print(f"\n(firmware clock: {s.options.clock})")
         yield s
 
 
-def hold(s: CanSession, equilibrium_rad: float = 0.0) -> None:
+def hold(s: Session, equilibrium_rad: float = 0.0) -> None:
     """Enabled in position mode and settled there, the drives in closed loop."""
     result = s.command("position", equilibrium_rad=equilibrium_rad, stiffness_Nm_per_rad=K_HOLD)
     assert result.reason_name in ("accepted", "stiffness_out_of_range"), result.reason_name
     s.wait(0.5)
     t = s.latest
     assert t.faults == 0 and t.enabled, (t.faults, t.health)
-    nodes = s.drives.stats()["nodes"]
+    nodes = drives_stats(s)["nodes"]
     assert nodes[1]["state"] == nodes[2]["state"] == "CLOSED_LOOP_CONTROL", nodes
 
 
@@ -61,8 +62,8 @@ def test_silent_drives_fault_within_three_cycles_and_get_zero_torque(session):
     T = telemetry_t()
     hold(session)
     before = session.latest
-    session.drives.control("silence all")
-    session.wait_cycles(lambda t: t.faults & T.FAULT_FEEDBACK_TIMEOUT, WAIT_S, "the feedback timeout fault")
+    drives_control(session, "silence all")
+    session.wait_telemetry(lambda t: t.faults & T.FAULT_FEEDBACK_TIMEOUT, WAIT_S, "the feedback timeout fault")
     tel = session.telemetry()
     f = int(np.nonzero(tel["faults"])[0][0])
     fault = next((e for e in session.events() if e.kind == lcm_util.types().event_t.KIND_FAULTS), None)
@@ -79,8 +80,8 @@ def test_silent_drives_fault_within_three_cycles_and_get_zero_torque(session):
         assert tel["enabled"][i] == 0 and tel["motor1_torque_Nm"][i] == 0.0 and tel["motor2_torque_Nm"][i] == 0.0
         assert tel["mode"][i] == 0  # idle
     # The drives come back: the fault stays latched (only clear_faults clears it).
-    session.drives.control("resume all")
-    session.wait_cycles(lambda t: (t.health & (T.HEALTH_FEEDBACK_STALE | T.HEALTH_FEEDBACK_LOST)) == 0, WAIT_S,
+    drives_control(session, "resume all")
+    session.wait_telemetry(lambda t: (t.health & (T.HEALTH_FEEDBACK_STALE | T.HEALTH_FEEDBACK_LOST)) == 0, WAIT_S,
                         "fresh feedback again")
     session.wait(0.2)
     assert session.latest.faults & T.FAULT_FEEDBACK_TIMEOUT
@@ -90,8 +91,8 @@ def test_silent_drives_fault_within_three_cycles_and_get_zero_torque(session):
 def test_an_axis_error_latches_a_drive_fault_with_its_bits(session):
     T = telemetry_t()
     hold(session)
-    session.drives.control(f"error motor2 {CURRENT_LIMIT_VIOLATION:#x}")
-    session.wait_cycles(lambda t: t.faults & T.FAULT_DRIVE, WAIT_S, "the drive fault")
+    drives_control(session, f"error motor2 {CURRENT_LIMIT_VIOLATION:#x}")
+    session.wait_telemetry(lambda t: t.faults & T.FAULT_DRIVE, WAIT_S, "the drive fault")
     t = session.latest
     assert list(t.drive_error) == [0, CURRENT_LIMIT_VIOLATION, 0]
     assert not t.enabled and t.motor1_torque_Nm == 0.0 and t.motor2_torque_Nm == 0.0
@@ -106,21 +107,21 @@ def test_an_axis_error_latches_a_drive_fault_with_its_bits(session):
 def test_clear_faults_clears_a_drive_fault_and_the_drives_come_back(session):
     T = telemetry_t()
     hold(session)
-    session.drives.control(f"error motor2 {CURRENT_LIMIT_VIOLATION:#x}")
-    session.wait_cycles(lambda t: t.faults & T.FAULT_DRIVE, WAIT_S, "the drive fault")
+    drives_control(session, f"error motor2 {CURRENT_LIMIT_VIOLATION:#x}")
+    session.wait_telemetry(lambda t: t.faults & T.FAULT_DRIVE, WAIT_S, "the drive fault")
     cleared = session.command("position", equilibrium_rad=0.0, stiffness_Nm_per_rad=K_HOLD, clear_faults=True)
     assert cleared.reason_name == "accepted"
     session.wait(0.5)
     t = session.latest
     assert t.faults == 0 and t.enabled and list(t.drive_error) == [0, 0, 0], (t.faults, list(t.drive_error))
-    nodes = session.drives.stats()["nodes"]
+    nodes = drives_stats(session)["nodes"]
     assert nodes[2]["state"] == "CLOSED_LOOP_CONTROL" and nodes[2]["error"] == 0, nodes
 
 
-def test_garbage_frames_change_nothing_and_are_counted(session):
+def test_garbage_frames_raise_no_fault_move_the_link_under_5_mrad_and_are_counted(session):
     T = telemetry_t()
     hold(session, equilibrium_rad=0.2)
-    before = session.drives.stats()
+    before = drives_stats(session)
     first = len(session.telemetry()["t_s"])
     # One after the other in the background, waited for while the session runs on: a process start
     # takes long in the VM, and the firmware's command watchdog must keep getting heartbeats meanwhile.
@@ -129,7 +130,7 @@ def test_garbage_frames_change_nothing_and_are_counted(session):
     session.wait_wall(lambda: sends.poll() is not None, WAIT_S, "cansend")
     assert sends.returncode == 0
     session.wait(0.3)
-    after = session.drives.stats()
+    after = drives_stats(session)
     tel = session.telemetry()
     window = slice(first, len(tel["t_s"]))
     assert after["ignored"] - before["ignored"] == len(WRONG_LENGTHS)
@@ -149,14 +150,14 @@ def test_a_killed_firmware_trips_the_drives_watchdog_and_they_idle_by_themselves
     hold(session)
     listener = HeartbeatListener()
     try:
-        session.kill_firmware()
+        kill_firmware(session)
         tripped = lambda hb: all(  # noqa: E731
             n in hb and hb[n][1] == AXIS_IDLE and hb[n][0] & ERROR_WATCHDOG_TIMER_EXPIRED for n in (1, 2))
         heartbeats = listener.wait(tripped, WAIT_S, "motors 1 and 2 idle on their watchdog")
     finally:
         listener.close()
     print(f"\nafter the kill: heartbeats {heartbeats}")
-    nodes = session.drives.stats()["nodes"]
+    nodes = drives_stats(session)["nodes"]
     for node in (1, 2):
         assert nodes[node]["state"] == "IDLE" and nodes[node]["error"] & ERROR_WATCHDOG_TIMER_EXPIRED, nodes
     assert heartbeats[1][1] != AXIS_CLOSED_LOOP

@@ -1,12 +1,17 @@
 # SPDX-License-Identifier: Apache-2.0
-"""Helpers of the vcan closed-loop tier's tests: bus constants and a heartbeat listener."""
+"""The vcan closed-loop tier's test harness: bus constants, fault injection through the drives'
+test-control channel (vsa_can_drives --control-stdin), a killed firmware, and a heartbeat
+listener. Every wait is bounded (WAIT_S unless told)."""
 from __future__ import annotations
 
+import signal
 import socket
 import struct
 import time
 
 from vsa_host import lcm_util
+from vsa_host.plants import parse_drive_stats
+from vsa_host.session import Session, SessionError
 
 IFACE = "vcan0"
 WAIT_S = 60.0  # bound on any wall-clock wait: the VM is slow and freezes now and then
@@ -18,6 +23,36 @@ ERROR_WATCHDOG_TIMER_EXPIRED = 0x1000000
 
 def telemetry_t():
     return lcm_util.types().telemetry_t
+
+
+def drives_control(session: Session, line: str, timeout_s: float = 30.0) -> str:
+    """Sends one control line to the drives (silence/resume/error/fault/repair TARGET ...) and waits
+    for its "ok"."""
+    drives = session.plant.drives
+    drives.proc.stdin.write((line + "\n").encode())
+    drives.proc.stdin.flush()
+    return drives.expect("ok", timeout_s)
+
+
+def drives_stats(session: Session, timeout_s: float = 30.0) -> dict:
+    """The drives' "stats" answer, parsed (plants.parse_drive_stats)."""
+    drives = session.plant.drives
+    drives.proc.stdin.write(b"stats\n")
+    drives.proc.stdin.flush()
+    return parse_drive_stats(drives.expect("stats", timeout_s))
+
+
+def kill_firmware(session: Session, timeout_s: float = WAIT_S) -> int | None:
+    """SIGKILL to the firmware (by its PID): no Stop frames, no goodbye. Returns its status; the
+    session no longer watches or stops it."""
+    child = session.supervisor.find("vsa_firmware")
+    if child is None or not child.alive():
+        raise SessionError("the firmware is not running")
+    child.proc.send_signal(signal.SIGKILL)
+    child.proc.wait(timeout=timeout_s)
+    session.supervisor.forget(child)
+    session.exit_codes["vsa_firmware"] = child.proc.returncode
+    return child.proc.returncode
 
 
 class HeartbeatListener:

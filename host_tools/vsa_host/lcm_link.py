@@ -1,0 +1,174 @@
+# SPDX-License-Identifier: Apache-2.0
+"""A session's LCM link to the firmware: actuator commands with strictly increasing sequence
+numbers, the last one repeated as a heartbeat (so that the firmware's command watchdog does not
+take over), and the telemetry, events and (with the LCM plant) the plant's true state collected.
+Waiting is on LCM's file descriptor (no sleeps)."""
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from . import lcm_util, telemetry
+
+PUMP_BATCH = 1000
+_SEQUENCE_MASK = 0xFFFFFFFF
+
+
+class SequenceCounter:
+    """Command sequence numbers that increase strictly, also across separate programs.
+
+    The firmware compares sequences with wrap-around (int32 of the uint32 difference), so a
+    millisecond clock modulo 2^32 increases for 24 days; within one program each number is also
+    at least the previous one + 1.
+    """
+
+    def __init__(self, clock_ns: Callable[[], int] = time.time_ns):
+        self._clock_ns = clock_ns
+        self._last: int | None = None
+
+    def next(self) -> int:
+        now = (self._clock_ns() // 1_000_000) & _SEQUENCE_MASK
+        if self._last is not None:
+            ahead = (now - self._last) & _SEQUENCE_MASK
+            if ahead == 0 or ahead >= 1 << 31:
+                now = (self._last + 1) & _SEQUENCE_MASK
+        self._last = now
+        return now
+
+
+@dataclass
+class CommandResult:
+    """A command as the firmware saw it (from its VSA_EVENTS answer)."""
+
+    sequence: int
+    mode: str
+    fields: dict
+    reason: int = 0
+    reason_name: str = "accepted"
+    utime_us: int = 0  # firmware clock when it was submitted
+    cycle: int = 0
+
+    @property
+    def refused(self) -> bool:
+        return telemetry.is_refusal(self.reason)
+
+    @property
+    def clamped(self) -> bool:
+        return not self.refused and self.reason_name != "accepted"
+
+
+class LcmLink:
+    """Commands out, telemetry/events/state in, over one lcm.LCM.
+
+    clock (a vsa_host.timebase clock) gives the firmware time heartbeats are paced in;
+    pump_batch bounds the messages handled per pump after the first (None: all that are queued)."""
+
+    def __init__(self, lc, channels: list[str], clock, heartbeat_s: float, pump_batch: int | None = PUMP_BATCH):
+        self.lc = lc
+        self.clock = clock
+        self.heartbeat_s = heartbeat_s
+        self.pump_batch = pump_batch
+        self.recorder = lcm_util.Recorder(lc, channels)
+        self.commands: list[CommandResult] = []   # every command sent, heartbeats included
+        self.heartbeats = 0
+        self.results: dict[int, CommandResult] = {}
+        self.telemetry_count = 0
+        self.last_telemetry_wall = time.monotonic()
+        self._sequence = SequenceCounter()
+        self._last: tuple[int, dict] | None = None  # mode value and fields to repeat
+        self._last_sent_s = 0.0
+        self._events_seen = 0
+        self._closed = False
+
+    # ------------------------------------------------------------------ messages
+    def messages(self, channel: str) -> list:
+        return self.recorder.messages.get(channel, [])
+
+    @property
+    def telemetry_messages(self) -> list:
+        return self.messages(lcm_util.TELEMETRY)
+
+    @property
+    def latest(self):
+        """The latest telemetry_t (None before the first)."""
+        msgs = self.telemetry_messages
+        return msgs[-1] if msgs else None
+
+    @property
+    def now_s(self) -> float:
+        return self.clock.now_s(self.telemetry_messages)
+
+    # ------------------------------------------------------------------ commands
+    def send(self, mode_value: int, fields: dict, heartbeat: bool = False) -> CommandResult:
+        """Publishes one actuator_command_t with the next sequence number; not a heartbeat, it is
+        also what later heartbeats repeat."""
+        seq = self._sequence.next()
+        msg = lcm_util.command(seq, mode_value, **fields)
+        self.lc.publish(lcm_util.COMMAND, msg.encode())
+        result = CommandResult(seq, telemetry.mode_name(mode_value), fields)
+        self.commands.append(result)
+        self._last_sent_s = self.now_s
+        if heartbeat:
+            self.heartbeats += 1
+        else:
+            self._last = (mode_value, dict(fields))
+        return result
+
+    # ------------------------------------------------------------------ handling
+    def pump(self, timeout_s: float) -> None:
+        """Waits up to timeout_s for a message, handles what is queued, then the bookkeeping once."""
+        # Everything already queued in one go: a lockstep run sends a few thousand messages a
+        # second, and a backlog here would make this side act on old news.
+        if self.lc.handle_timeout(max(1, int(timeout_s * 1000))) > 0:
+            self._handle_queued()
+        self.after_messages()
+
+    def drain(self, timeout_s: float) -> None:
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline and self.lc.handle_timeout(10) > 0:
+            pass
+        self.after_messages()
+
+    def _handle_queued(self) -> None:
+        if self.pump_batch is None:
+            while self.lc.handle_timeout(0) > 0:
+                pass
+            return
+        for _ in range(self.pump_batch):
+            if self.lc.handle_timeout(0) <= 0:
+                break
+
+    def after_messages(self) -> None:
+        """Notes new telemetry, matches command answers on VSA_EVENTS, sends a heartbeat when due."""
+        if self.pump_batch is None:
+            self._handle_queued()
+        tel = self.telemetry_messages
+        if len(tel) != self.telemetry_count:
+            self.telemetry_count = len(tel)
+            self.last_telemetry_wall = time.monotonic()
+        events = self.messages(lcm_util.EVENTS)
+        kind_command = lcm_util.types().event_t.KIND_COMMAND
+        for i in range(self._events_seen, len(events)):
+            ev = events[i]
+            if ev.kind == kind_command:
+                pending = next((c for c in reversed(self.commands) if c.sequence == ev.command_sequence), None)
+                if pending is not None:
+                    pending.reason = ev.command_reason
+                    pending.reason_name = telemetry.reason_name(ev.command_reason)
+                    pending.utime_us = ev.utime
+                    pending.cycle = ev.cycle
+                    self.results[pending.sequence] = pending
+        self._events_seen = len(events)
+        if self.heartbeat_s > 0 and self._last is not None and self.now_s - self._last_sent_s >= self.heartbeat_s:
+            self.send(*self._last, heartbeat=True)
+
+    def close(self) -> None:
+        """Unsubscribes (the messages stay). Safe to call twice."""
+        if not self._closed:
+            self.recorder.close()
+            self._closed = True
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
