@@ -29,7 +29,7 @@ def test_demo_exits_0_and_prints_its_summary(demo):
         assert line in done.stdout, f"summary lacks {line!r}:\n{done.stdout}"
 
 
-def test_demo_shows_the_physics(demo):
+def test_demo_summary_shows_the_wall_torques_and_motor2_energy_it_claims(demo):
     _, out = demo
     s = json.loads((out / "summary.json").read_text())
     wall = s["wall_torque_Nm"]
@@ -46,9 +46,30 @@ def test_demo_shows_the_physics(demo):
         assert t["time_s"] is not None and t["time_s"] < 0.5, name
 
 
+def test_demo_plots_show_the_script(demo):
+    _, out = demo
+    drawn = assert_pngs(out, PLOTS)
+    # The script (demo.DemoParams): the link moves to 0.35 rad, meets the wall at 0.5 rad and stays
+    # there (the wall holds it within a centimetre of penetration, < 0.02 rad), then returns towards 0 (within 0.02 rad at the end of --short).
+    positions = drawn["positions.png"]
+    assert positions["wall at 0.5 rad"]["y_max"] == 0.5
+    link = positions["link q_l"]
+    assert 0.49 < link["y_max"] < 0.52 and abs(link["y_last"]) < 0.02
+    # Commanded stiffness: 30 and 250 N·m/rad only; the estimate stays within 5 % of that range.
+    stiffness = drawn["stiffness.png"]
+    commanded = stiffness["commanded (target)"]
+    assert (commanded["y_min"], commanded["y_max"]) == (30.0, 250.0)
+    estimate = stiffness["estimated k (firmware's table)"]
+    assert 0.95 * 30.0 < estimate["y_min"] and estimate["y_max"] < 1.05 * 250.0
+    # Torque mode asks 6 N·m; the spring's torque on the link peaks at the stiff wall (~11 N·m).
+    torques = drawn["torques.png"]
+    ref = torques["torque reference (torque mode)"]
+    assert ref["y_min"] == ref["y_max"] == 6.0
+    assert 10.0 < torques["spring torque on the link −T (estimate)"]["y_max"] < 13.0
+
+
 def test_demo_writes_plots_and_data(demo):
     _, out = demo
-    assert_pngs(out, PLOTS)
     header = (out / "telemetry.csv").read_text().splitlines()[0].split(",")
     assert {"t_s", "q_l_rad", "k_Nm_per_rad", "motor2_drawn_J"} <= set(header)
     assert (out / "logs" / "vsa_firmware.log").read_text().strip()

@@ -1,11 +1,12 @@
 # SPDX-License-Identifier: Apache-2.0
-"""The paper's experiments on the simulated plant (quick variants): PNG and CSV, and the physics
-each figure is about."""
+"""The paper's experiments on the simulated plant (quick variants): the numbers each figure is
+about, read from the CSV it was drawn from and from results.json."""
 from __future__ import annotations
 
 import csv
 import json
 
+import numpy as np
 import pytest
 
 from test_session_helpers import assert_pngs, require_private_netns, run_tool
@@ -15,42 +16,74 @@ from test_session_helpers import assert_pngs, require_private_netns, run_tool
 def experiments(tmp_path_factory):
     require_private_netns()
     out = tmp_path_factory.mktemp("experiments")
-    done = {name: run_tool("experiments", name, "--quick", "--out", str(out)) for name in ("fig6a", "fig6b")}
-    return done, out
+    done = {}
+    for name in ("fig6a", "fig6b"):
+        folder = out / name  # each its own results.json
+        done[name] = (run_tool("experiments", name, "--quick", "--out", str(folder)), folder)
+    return done
 
 
-def results(out, name):
-    # results.json holds the last run's experiments; each run writes its own.
-    return json.loads((out / "results.json").read_text())
+def results(folder, name):
+    return json.loads((folder / "results.json").read_text())[name]
 
 
-def test_fig6a_softer_pushes_less_at_the_same_deflection(experiments):
-    done, out = experiments
-    assert done["fig6a"].returncode == 0, done["fig6a"].stdout + done["fig6a"].stderr
-    assert_pngs(out, ["fig6a_torque_vs_deflection.png"])
+def fig6a_curve(rows, mode):
+    """Plant torque against the deflection into the wall, ordered by deflection."""
+    d = np.array([float(r["deflection_into_wall_rad"]) for r in rows if r["mode"] == mode])
+    tau = np.array([float(r["torque_plant_Nm"]) for r in rows if r["mode"] == mode])
+    order = np.argsort(d)
+    return d[order], tau[order]
+
+
+def test_fig6a_softer_pushes_less_than_stiffer_at_each_deflection_both_reach(experiments):
+    done, out = experiments["fig6a"]
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert_pngs(out, ["fig6a_torque_vs_deflection.png"], curves=False)
     rows = list(csv.DictReader(open(out / "fig6a_torque_vs_deflection.csv")))
     assert {r["mode"] for r in rows} == {"softer", "stiffer"}
-    assert "softer" in done["fig6a"].stdout and "<" in done["fig6a"].stdout
-    for mode in ("softer", "stiffer"):
-        reached = max(float(r["deflection_into_wall_rad"]) for r in rows if r["mode"] == mode)
-        assert reached > 0.02, mode
+    soft, stiff = fig6a_curve(rows, "softer"), fig6a_curve(rows, "stiffer")
+    for mode, (d, _) in (("softer", soft), ("stiffer", stiff)):
+        assert d.max() > 0.02, f"{mode} reached only {d.max():.4f} rad into the wall"
+    # From the CSV itself: at 30, 60, 90 % of the deflection both reach, soft torque < stiff torque,
+    # and by about the stiffness ratio (40 vs 300 N·m/rad: 7.5x; at least 3x).
+    overlap = min(soft[0].max(), stiff[0].max())
+    for d in overlap * np.array([0.3, 0.6, 0.9]):
+        t_soft, t_stiff = float(np.interp(d, *soft)), float(np.interp(d, *stiff))
+        assert 0 < t_soft < t_stiff / 3, f"at {d:.4f} rad: softer {t_soft:.3f} N·m vs stiffer {t_stiff:.3f} N·m"
+    # results.json says the same numbers the summary line prints.
+    r = results(out, "fig6a")
+    for c in r["compare"]:
+        assert c["softer_Nm"] == pytest.approx(float(np.interp(c["deflection_rad"], *soft)), rel=1e-6)
+        assert c["stiffer_Nm"] == pytest.approx(float(np.interp(c["deflection_rad"], *stiff)), rel=1e-6)
+        assert f"softer {c['softer_Nm']:.2f} < stiffer {c['stiffer_Nm']:.2f} N·m" in done.stdout
 
 
-def test_fig6b_equilibrium_sweep_costs_far_less_than_deflected(experiments):
-    done, out = experiments
-    assert done["fig6b"].returncode == 0, done["fig6b"].stdout + done["fig6b"].stderr
-    assert_pngs(out, ["fig6b_stiffness_sweep.png"])
-    r = results(out, "fig6b")["fig6b"]
+def test_fig6b_equilibrium_sweep_costs_under_a_tenth_of_the_deflected_one(experiments):
+    done, out = experiments["fig6b"]
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert_pngs(out, ["fig6b_stiffness_sweep.png"], curves=False)
+    r = results(out, "fig6b")
     e = r["energy"]
-    assert e["equilibrium"]["sweep"]["drawn_J"] < 0.1 * e["deflected"]["sweep"]["drawn_J"]
+    eq, de = e["equilibrium"]["sweep"]["drawn_J"], e["deflected"]["sweep"]["drawn_J"]
+    assert 0 < eq < 0.1 * de
+    assert r["sweep_energy_ratio"] == pytest.approx(eq / de)
     # Holding a stiffness at equilibrium costs motor 2 nothing but the copper loss of sensor noise,
     # and holding does no work at all, deflected or not (the paper's claim).
     assert e["equilibrium"]["hold"]["mean_drawn_W"] < 1e-3
     for case in ("equilibrium", "deflected"):
         assert abs(e[case]["hold"]["work_J"]) < 1e-5, case
     assert r["k_range_Nm_per_rad"][1] > 10 * r["k_range_Nm_per_rad"][0]
+    # The CSV the plot was drawn from: the energy drawn over each sweep is results.json's, and the
+    # commanded stiffness spans the range.
     rows = list(csv.DictReader(open(out / "fig6b_stiffness_sweep.csv")))
-    assert {r["case"] for r in rows} == {"equilibrium", "deflected"}
+    assert {row["case"] for row in rows} == {"equilibrium", "deflected"}
+    for case in ("equilibrium", "deflected"):
+        sweep = [row for row in rows if row["case"] == case and row["phase"] == "sweep"]
+        drawn = [float(row["motor2_drawn_from_sweep_start_J"]) for row in sweep]
+        k = [float(row["k_commanded_Nm_per_rad"]) for row in sweep]
+        assert drawn[-1] - drawn[0] == pytest.approx(e[case]["sweep"]["drawn_J"], rel=0.05, abs=1e-5), case
+        assert min(k) == pytest.approx(r["k_range_Nm_per_rad"][0], rel=0.05), case
+        assert max(k) == pytest.approx(r["k_range_Nm_per_rad"][1], rel=0.05), case
 
 
 def test_experiment_refuses_an_unknown_figure():

@@ -31,7 +31,17 @@ def test_timeseries_writes_every_plot(tmp_path):
     spans = [plot.Span(0.0, 1.0, "first"), plot.Span(1.0, 2.0, "second")]
     paths = plot.timeseries(synthetic(), None, tmp_path, spans, title="synthetic")
     assert [p.name for p in paths] == [f"{name}.png" for name in plot.PLOTS]
-    assert_pngs(tmp_path, [p.name for p in paths], min_bytes=15_000)
+    drawn = assert_pngs(tmp_path, [p.name for p in paths])
+    # What synthetic() holds: the link rises as 0.3 (1 - exp(-t)) (+ 1 mrad noise) to t = 1.995 s, k is
+    # 80 N·m/rad throughout, and the roller reference is masked (NaN) until enabled at t > 0.2 s.
+    link = drawn["positions.png"]["link q_l"]
+    assert link["points"] == 400 and link["x_last"] == pytest.approx(399 * 0.005)
+    assert link["y_max"] == pytest.approx(0.3 * (1 - np.exp(-1.995)), abs=0.005)
+    k = drawn["stiffness.png"]["estimated k (firmware's table)"]
+    assert k["y_min"] == k["y_max"] == 80.0
+    ref = drawn["positions.png"]["roller reference x_r,ref"]
+    assert ref["points"] == 400 - 41 and ref["x_first"] == pytest.approx(0.205)  # samples 0..40 are idle
+    assert drawn["motor2_energy.png"]["drawn ∫max(P_el, 0)"]["y_last"] == pytest.approx(399 * 1e-5)
     assert png_size(paths[0])[0] == int(plot.WIDTH_IN * plot.DPI)
 
 

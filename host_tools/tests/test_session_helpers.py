@@ -40,13 +40,23 @@ def png_size(path: Path) -> tuple[int, int]:
     return struct.unpack(">II", head[16:24])
 
 
-def assert_pngs(folder: Path, names: list[str], min_bytes: int = 20_000) -> None:
+def assert_pngs(folder: Path, names: list[str], curves: bool = True) -> dict[str, dict[str, dict]]:
+    """Each PNG exists at a plot's size; with curves, its .curves.csv (vsa_host.plot.write_curves)
+    lists curves with points. Returns {png name: {curve label: its row}} for checks of what was
+    plotted (empty without curves: then check the data file the plot was drawn from)."""
+    from vsa_host import plot
+
+    out = {}
     for name in names:
         path = folder / name
         assert path.exists(), f"{name} not written (have: {sorted(p.name for p in folder.glob('*.png'))})"
         w, h = png_size(path)
         assert w >= 600 and h >= 300, f"{name} is {w}x{h}"
-        assert path.stat().st_size > min_bytes, f"{name} looks empty ({path.stat().st_size} bytes)"
+        if curves:
+            rows = plot.read_curves(path)
+            assert any(r["points"] > 0 for r in rows), f"{name}: no curve has points: {rows}"
+            out[name] = {r["curve"]: r for r in rows}
+    return out
 
 
 class KeepRunningDemo:

@@ -7,7 +7,8 @@ Fig. 5a  torque vs deflection at five stiffness settings
 Fig. 5b  stiffness vs roller position (log axis), with the stress-limited deflection
 Fig. 5c  disturbance torque on motor 2 vs deflection
 Each overlays the small-deflection model (dashed) and the large-deflection elastica (solid), and
-marks the root-stress limit (each curve ends where the leaf reaches sigma_allow).
+marks the root-stress limit (each curve ends where the leaf reaches sigma_allow). Beside each
+PNG, NAME.curves.csv holds every curve's ranges (vsa_host.plot.write_curves).
 """
 from __future__ import annotations
 
@@ -23,6 +24,7 @@ import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
 from . import model  # noqa: E402
+from .plot import write_curves  # noqa: E402
 from .paths import DEFAULT_CONFIG  # noqa: E402
 
 STYLES = {"small": dict(ls="--", lw=1.2), "elastica": dict(ls="-", lw=1.8)}
@@ -51,7 +53,7 @@ def fig5a_5c(settings: list[float], config: str | None, out: Path) -> list[Path]
         for name in ("small", "elastica"):
             sw = limit_sweep(name, x_r, config)
             d = np.degrees(sw["delta_rad"])
-            kw = dict(color=color, **STYLES[name])
+            kw = dict(color=color, gid=f"{name} x_r = {x_r * 1e3:.1f} mm", **STYLES[name])
             lab = label if name == "elastica" else None
             ax_a.plot(d, sw["tau_Nm"], label=lab, **kw)
             ax_c.plot(d, np.array(sw["tau_d_Nm"]) * 1e3, label=lab, **kw)
@@ -76,8 +78,10 @@ def fig5a_5c(settings: list[float], config: str | None, out: Path) -> list[Path]
     paths = [out / "fig5a_torque_vs_deflection.png", out / "fig5c_disturbance_torque.png"]
     fa.tight_layout()
     fa.savefig(paths[0], dpi=130)
+    write_curves(fa, paths[0])
     fc.tight_layout()
     fc.savefig(paths[1], dpi=130)
+    write_curves(fc, paths[1])
     plt.close(fa)
     plt.close(fc)
     return paths
@@ -121,6 +125,7 @@ def fig5b(cfg: dict, config: str | None, out: Path) -> Path:
     path = out / "fig5b_stiffness_vs_roller.png"
     fig.tight_layout()
     fig.savefig(path, dpi=130)
+    write_curves(fig, path)
     plt.close(fig)
     return path
 

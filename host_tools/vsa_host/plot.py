@@ -5,6 +5,8 @@
 
 Writes PNGs: positions, deflection, stiffness (commanded vs estimated), torques, motor 2 power
 and energy, loop timing. The demo and the experiments call timeseries() with their own columns.
+Beside each PNG, NAME.curves.csv says what was plotted (write_curves): each labelled curve's
+axes, points and ranges, so that a test can check the plot's content, not its file size.
 """
 from __future__ import annotations
 
@@ -47,6 +49,57 @@ def _shade(axes, spans: Sequence[Span]) -> None:
                      ha="center", va="bottom", fontsize=7.5, rotation=0, clip_on=False)
 
 
+CURVES_HEADER = ["axes", "curve", "points", "x_min", "x_max", "y_min", "y_max", "x_first", "y_first", "x_last",
+                 "y_last"]
+
+
+def curves_path(png: Path) -> Path:
+    return png.with_name(png.stem + ".curves.csv")
+
+
+def write_curves(fig, png: Path) -> Path:
+    """NAME.curves.csv beside png: one row per line of the figure that has a label (or a gid),
+    its axes (title, else y label), the number of finite points and their ranges, first and last."""
+    import csv
+
+    path = curves_path(png)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(CURVES_HEADER)
+        for ax in fig.axes:
+            where = ax.get_title().splitlines()[0] if ax.get_title() else ax.get_ylabel()
+            for line in ax.get_lines():
+                label = line.get_label()
+                name = label if label and not label.startswith("_") else line.get_gid()
+                if not name:
+                    continue
+                x = np.asarray(line.get_xdata(), dtype=float)
+                y = np.asarray(line.get_ydata(), dtype=float)
+                if x.shape != y.shape:  # axhline and the like: no curve of data
+                    continue
+                ok = np.isfinite(x) & np.isfinite(y)
+                if not ok.any():
+                    w.writerow([where, name, 0] + [""] * 8)
+                    continue
+                x, y = x[ok], y[ok]
+                w.writerow([where, name, int(ok.sum())] + [f"{v:.9g}" for v in (x.min(), x.max(), y.min(), y.max(),
+                                                                                  x[0], y[0], x[-1], y[-1])])
+    return path
+
+
+def read_curves(png: Path) -> list[dict]:
+    """The rows of write_curves() for png, numbers as floats."""
+    import csv
+
+    with open(curves_path(png), newline="") as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        r["points"] = int(r["points"])
+        for k in CURVES_HEADER[3:]:
+            r[k] = float(r[k]) if r[k] != "" else float("nan")
+    return rows
+
+
 def _finish(fig, axes, spans, title: str, path: Path) -> Path:
     _shade(axes, spans)
     for ax in axes:
@@ -58,6 +111,7 @@ def _finish(fig, axes, spans, title: str, path: Path) -> Path:
     fig.suptitle(title, fontsize=11, y=0.995)
     fig.tight_layout(rect=(0, 0, 1, 0.97 if not spans else 0.95))
     fig.savefig(path, dpi=DPI)
+    write_curves(fig, path)
     plt.close(fig)
     return path
 
@@ -191,7 +245,7 @@ PLOTS = {
 
 def timeseries(tel: Columns, state: Columns | None, out_dir: Path, spans: Sequence[Span] = (),
                title: str = "", which: Sequence[str] = tuple(PLOTS)) -> list[Path]:
-    """Writes one PNG per plot in `which` into out_dir; returns their paths."""
+    """Writes one PNG per plot in `which` into out_dir (each with its .curves.csv); returns the PNGs' paths."""
     if not len(tel.get("t_s", ())):
         raise ValueError("no telemetry samples to plot")
     out_dir.mkdir(parents=True, exist_ok=True)
