@@ -67,10 +67,11 @@ def random_single(rng):
                math.inf, -math.inf]
     if rng.random() < 0.2:
         return rng.choice(special)
-    while True:
+    for _ in range(1000):  # NaN patterns are 0.4 % of all: a bound, never reached with a fair generator
         (v,) = struct.unpack("<f", struct.pack("<I", rng.getrandbits(32)))
         if not math.isnan(v):
             return v
+    raise AssertionError("1000 NaN bit patterns in a row: the generator is broken")
 
 
 def random_value(rng, signal):
