@@ -36,8 +36,8 @@ import numpy as np
 
 from . import demo
 from .paths import ROOT
-from .plants import (DRIVES_BINARY, VCAN_ACTUATOR, VCAN_BUS, CanDemoError, CanDrives,  # noqa: F401 (the public API)
-                     CanSessionOptions, DrivesChild, in_private_can_netns, parse_drive_stats)
+from .options import VCAN_ACTUATOR, VCAN_BUS, CanSessionOptions  # noqa: F401 (the public API)
+from .plants import CanDemoError, in_private_can_netns, parse_drive_stats  # noqa: F401 (parse_drive_stats: tests)
 from .session import Session, SessionError
 
 VCAN_RUN = ROOT / "host_tools" / "vm" / "vcan-run"

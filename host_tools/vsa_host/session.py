@@ -10,7 +10,8 @@ A Session composes four parts, each its own module:
   supervisor.Supervisor  the programs it starts (own process group, log in log_dir, stopped by PID)
   lcm_link.LcmLink       commands with sequence numbers, heartbeats, telemetry/events/state collected
   plants.LcmPlant | plants.CanDrives   the plant backend: vsa_sim_plant over LCM (the firmware
-                         --hal sim), or vsa_can_drives on SocketCAN (--hal can); options.plant() picks
+                         --hal sim), or vsa_can_drives on SocketCAN (--hal can); plants.plant_for
+                         picks it from the options (options.SessionOptions / CanSessionOptions)
   timebase.FirmwareClock | timebase.CycleClock   the time axis (the backend's choice)
 
 Call it inside a private network namespace (vsa_host.netns.ensure_private) unless
@@ -27,12 +28,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import lcm_util, telemetry
-from .lcm_link import PUMP_BATCH, CommandResult, LcmLink, SequenceCounter  # noqa: F401 (the public API)
+from . import lcm_util, record, telemetry
+from .lcm_link import CommandResult, LcmLink, SequenceCounter  # noqa: F401 (SequenceCounter: ctl)
+from .options import SIM_CONFIG, SessionOptions, with_overrides  # noqa: F401 (the public API)
 from .paths import binary
-from .plants import (CLOCKS, PLANT_BINARY, SIM_CONFIG, CanDrives, LcmPlant, SessionOptions,  # noqa: F401
-                     logger_child, open_lcm, state_on_firmware_time, with_overrides)
+from .plants import CanDrives, LcmPlant, open_lcm, plant_for  # noqa: F401 (open_lcm: ctl)
 from .supervisor import Child, SessionError, Supervisor  # noqa: F401
+from .timebase import state_on_firmware_time  # noqa: F401 (plot)
 
 FIRMWARE_BINARY = "firmware/app/vsa_firmware"
 LOCKSTEP_NICENESS = 19
@@ -45,7 +47,7 @@ class Session:
     def __init__(self, options: SessionOptions, plant: LcmPlant | CanDrives | None = None):
         options.check()
         self.options = options
-        self.plant = plant if plant is not None else options.plant()
+        self.plant = plant if plant is not None else plant_for(options)
         self.supervisor = Supervisor(STOP_ORDER)
         self.link: LcmLink | None = None
         self.exit_codes: dict[str, int | None] = {}
@@ -117,7 +119,10 @@ class Session:
         o = self.options
         self.link = LcmLink(self.plant.open_lcm(), self.plant.channels, self.clock, o.heartbeat_s,
                             self.plant.pump_batch)
-        logger_child(self.supervisor, o, self.log_dir)
+        if o.record is not None:
+            Path(o.record).parent.mkdir(parents=True, exist_ok=True)
+            self.supervisor.start("lcm-logger", record.logger_argv(Path(o.record), o.lcm_url, o.record_channels),
+                                  self.log_dir / "lcm-logger.log")
         # In lockstep the pair runs as fast as it can; niced, it yields the CPU to this process, so
         # that a busy machine delays the simulation rather than this side's commands and heartbeats.
         niceness = LOCKSTEP_NICENESS if o.clock == "lockstep" else 0

@@ -5,9 +5,12 @@ FirmwareClock: the firmware's clock in each telemetry_t (utime): simulated time 
 plant advances one control period per motor command), the board's monotonic clock in real time.
 CycleClock: control cycles times the control period: the plant's time when it is stepped once
 per cycle whatever clock the firmware's loop runs on (the CAN drives in lockstep).
-Both put t_s = 0 at the first telemetry sample.
+Both put t_s = 0 at the first telemetry sample. state_on_firmware_time puts the plant's true
+state on the telemetry's axis.
 """
 from __future__ import annotations
+
+import numpy as np
 
 from . import telemetry
 
@@ -48,3 +51,22 @@ class CycleClock:
         if len(cols.get("t_s", ())):
             cols["t_s"] = (cols["cycle"] - cols["cycle"][0]) * self.period_s
         return cols
+
+
+def state_on_firmware_time(state: telemetry.Columns, tel: telemetry.Columns) -> telemetry.Columns:
+    """Plant-state columns with t_s on the telemetry's axis: mapped through the control cycle
+    (in lockstep the two clocks agree; in real time they start at different moments)."""
+    if not len(state.get("t_s", ())) or not len(tel.get("t_s", ())):
+        return state
+    out = dict(state)
+    out["t_s"] = _interp_extrapolate(state["cycle"], tel["cycle"], tel["t_s"])
+    return out
+
+
+def _interp_extrapolate(x, xp, fp):
+    if len(xp) < 2:
+        return np.full(len(x), fp[0])
+    slope = (fp[-1] - fp[0]) / (xp[-1] - xp[0]) if xp[-1] != xp[0] else 0.0
+    y = np.interp(x, xp, fp)
+    y = np.where(x < xp[0], fp[0] + (x - xp[0]) * slope, y)
+    return np.where(x > xp[-1], fp[-1] + (x - xp[-1]) * slope, y)

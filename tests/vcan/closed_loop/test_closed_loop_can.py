@@ -20,7 +20,7 @@ import pytest
 from vsa_host import candump_check, metrics
 from harness import drives_stats
 from vsa_host.can_demo import BusNumbers, bus_numbers, format_bus, parse_candump
-from vsa_host.plants import CanSessionOptions
+from vsa_host.options import CanSessionOptions
 from vsa_host.session import Session
 
 STEP_RAD = 0.5

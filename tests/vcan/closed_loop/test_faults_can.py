@@ -16,7 +16,7 @@ from harness import (AXIS_CLOSED_LOOP, AXIS_IDLE, ERROR_WATCHDOG_TIMER_EXPIRED, 
                      drives_control, drives_stats, kill_firmware, telemetry_t)
 
 from vsa_host import lcm_util
-from vsa_host.plants import CanSessionOptions
+from vsa_host.options import CanSessionOptions
 from vsa_host.session import Session
 
 K_HOLD = 100.0
