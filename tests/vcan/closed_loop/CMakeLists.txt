@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # The vcan closed-loop tier (ctest label vcan): the real firmware (vsa_firmware --hal can) against
 # the plant as ODrive nodes (vsa_can_drives --lockstep) on a vcan0, commands and telemetry over LCM,
-# driven by pytest (vsa_host.can_demo.CanSession). Each entry is one VM run (host_tools/vm/vcan-run)
+# driven by pytest (vsa_host.session.Session with CanSessionOptions, harness.py). Each entry is one VM run (host_tools/vm/vcan-run)
 # in a private network namespace of its own (private_can.sh). Logs: <build>/tests/vcan/out/closed_loop.
 #   vcan_closed_loop         the simulation tier's step and stiffness scenario, in lockstep, and the
 #                            DBC check of its candump capture
