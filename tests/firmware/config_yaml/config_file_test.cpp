@@ -155,5 +155,41 @@ TEST_F(ConfigFileTest, NotAMappingIsRefused) {
   EXPECT_NE(dut.error.find("must be a YAML mapping"), std::string::npos) << dut.error;
 }
 
+TEST_F(ConfigFileTest, ADuplicatedKeyIsRefusedWithBothLines) {
+  const std::string text = With("  width_m: 0.010\n", "  width_m: 0.010\n  width_m: 0.012\n");
+  const ConfigLoad dut = Parse(text);
+  EXPECT_FALSE(dut.ok);
+  const int first = LineOf(text, "width_m");
+  const std::string want = "bad.yaml:" + std::to_string(first + 1) + ": spring.width_m: given twice (first at line " +
+                           std::to_string(first) + ")";
+  EXPECT_EQ(dut.error.rfind(want, 0), 0u) << dut.error << "\n expected: " << want;
+}
+
+TEST_F(ConfigFileTest, ASectionGivenTwiceIsRefusedWithBothLines) {
+  // A second spring: section appended (the parser would keep the first and drop this one).
+  const std::string text = DefaultText() + "spring:\n  n_leaves: 4\n";
+  const ConfigLoad dut = Parse(text);
+  EXPECT_FALSE(dut.ok);
+  const int first = LineOf(text, "spring:");
+  int appended = 0;
+  for (std::size_t at = 0, line = 1; at < text.size(); ++at) {
+    if (text.compare(at, 8, "\nspring:") == 0) appended = static_cast<int>(line) + 1;
+    if (text[at] == '\n') ++line;
+  }
+  ASSERT_GT(appended, first);
+  const std::string want = "bad.yaml:" + std::to_string(appended) + ": spring: given twice (first at line " +
+                           std::to_string(first) + ")";
+  EXPECT_EQ(dut.error.rfind(want, 0), 0u) << dut.error << "\n expected: " << want;
+}
+
+TEST_F(ConfigFileTest, AQuotedNumberIsRefused) {
+  const std::string text = With("  length_m: 0.060", "  length_m: \"0.060\"");
+  const ConfigLoad dut = Parse(text);
+  EXPECT_FALSE(dut.ok);
+  const std::string where = "bad.yaml:" + std::to_string(LineOf(text, "length_m")) + ": spring.length_m: ";
+  EXPECT_EQ(dut.error.rfind(where, 0), 0u) << dut.error;
+  EXPECT_NE(dut.error.find("quoted string '0.060'"), std::string::npos) << dut.error;
+}
+
 }  // namespace
 }  // namespace vsa

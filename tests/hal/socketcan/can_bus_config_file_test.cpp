@@ -86,5 +86,21 @@ TEST(CanBusConfigFileTest, AMissingFileSaysSo) {
   EXPECT_NE(dut.error.find("no/such/can_bus.yaml: cannot read"), std::string::npos) << dut.error;
 }
 
+TEST(CanBusConfigFileTest, DuplicatedKeysAndQuotedNumbersAreRefused) {
+  std::string text = With("link_node_id: 3", "link_node_id: 3\n  link_node_id: 4");
+  CanBusConfigLoad dut = ParseCanBusConfig(text, "bad.yaml");
+  EXPECT_FALSE(dut.ok);
+  const int first = LineOf(text, "link_node_id");
+  EXPECT_NE(dut.error.find("bad.yaml:" + std::to_string(first + 1) + ": nodes.link_node_id: given twice (first at line " +
+                           std::to_string(first) + ")"),
+            std::string::npos)
+      << dut.error;
+  text = With("link_node_id: 3", "link_node_id: \"3\"");
+  dut = ParseCanBusConfig(text, "bad.yaml");
+  EXPECT_FALSE(dut.ok);
+  EXPECT_NE(dut.error.find("nodes.link_node_id: must be"), std::string::npos) << dut.error;
+  EXPECT_NE(dut.error.find("quoted string '3'"), std::string::npos) << dut.error;
+}
+
 }  // namespace
 }  // namespace vsa

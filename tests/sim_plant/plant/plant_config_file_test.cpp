@@ -134,5 +134,16 @@ TEST_F(PlantConfigFileTest, NotYamlIsRefusedWithItsLine) {
   EXPECT_NE(dut.error.find("not valid YAML"), std::string::npos) << dut.error;
 }
 
+TEST_F(PlantConfigFileTest, ADuplicatedKeyIsRefusedWithBothLines) {
+  const std::string text = With("  seed: 1 ", "  seed: 1\n  seed: 2 ");
+  const int first = LineOf(text, "seed:");
+  ExpectRefused(text, first + 1, "sensors.seed", "given twice (first at line " + std::to_string(first) + ")");
+}
+
+TEST_F(PlantConfigFileTest, AQuotedNumberIsRefused) {
+  const std::string text = With("  seed: 1 ", "  seed: '1' ");
+  ExpectRefused(text, LineOf(text, "seed:"), "sensors.seed", "quoted string '1'");
+}
+
 }  // namespace
 }  // namespace vsa::sim

@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vsa/config/actuator_config.h"
@@ -52,6 +53,11 @@ class YamlReader {
     YAML::Node node = Child(key);
     if (failed()) return false;
     double d = 0.0;
+    if (node.IsScalar() && node.Tag() == "!") {  // quoted: a string, even if it reads as a number
+      Fail(node, key, std::string("must be ") + FieldRuleText(rule) + ", got the quoted string '" + node.Scalar() +
+                          "' (write the number without quotes)");
+      return false;
+    }
     if (!node.IsScalar() || !YAML::convert<double>::decode(node, d)) {
       Fail(node, key, std::string("must be ") + FieldRuleText(rule) + ", got '" + Text(node) + "'");
       return false;
@@ -116,6 +122,29 @@ class YamlReader {
   std::string error_;
 };
 
+// The first key given twice in one mapping, anywhere in the document (a duplicated field, or a
+// section appended a second time): "name:LINE: path.key: given twice (first at line N)". YAML
+// parsers keep the first and drop the second without a word; a config must say each thing once.
+inline std::string DuplicateKeyError(const YAML::Node& map, const std::string& name, const std::string& path = "") {
+  std::vector<std::pair<std::string, int>> keys;
+  for (const auto& kv : map) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("<complex key>");
+    const int line = kv.first.Mark().line + 1;
+    for (const auto& [other, other_line] : keys) {
+      if (other == key) {
+        return name + ":" + std::to_string(line) + ": " + path + key + ": given twice (first at line " +
+               std::to_string(other_line) + "): each key once";
+      }
+    }
+    keys.emplace_back(key, line);
+    if (kv.second.IsMap()) {
+      std::string inner = DuplicateKeyError(kv.second, name, path + key + ".");
+      if (!inner.empty()) return inner;
+    }
+  }
+  return "";
+}
+
 // Writes the Visit() description as YAML with full precision.
 class YamlWriter {
  public:
@@ -138,7 +167,8 @@ class YamlWriter {
 
 }  // namespace config_detail
 
-/// Parses YAML text into `out` via its Visit(). Every key required, unknown keys refused; on
+/// Parses YAML text into `out` via its Visit(). Every key required, given once, numbers unquoted,
+/// unknown keys refused; on
 /// failure returns false and sets `error` to "name:LINE: dotted.field: what, and what is allowed".
 /// `root_out`, when given, receives the parsed document (for line numbers of later checks).
 template <typename T>
@@ -153,6 +183,10 @@ bool ParseYamlConfig(const std::string& yaml_text, const std::string& name, T* o
   }
   if (!root.IsMap()) {
     *error = name + ":1: the config must be a YAML mapping of sections";
+    return false;
+  }
+  if (std::string duplicate = config_detail::DuplicateKeyError(root, name); !duplicate.empty()) {
+    *error = std::move(duplicate);
     return false;
   }
   config_detail::YamlReader reader(root, name);
