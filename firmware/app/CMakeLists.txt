@@ -4,6 +4,7 @@
 #   vsa_firmware  the program
 include(VsaLcm)
 find_package(Threads REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
 
 add_library(vsa_app
   src/app_options.cpp
@@ -14,7 +15,7 @@ add_library(vsa_app
 add_library(vsa::app ALIAS vsa_app)
 target_include_directories(vsa_app PUBLIC include)
 target_link_libraries(vsa_app PUBLIC vsa::control vsa::hal_sim vsa::lcm_bridge Threads::Threads
-                              PRIVATE vsa::warnings)
+                              PRIVATE CLI11::CLI11 vsa::warnings)
 # The socketcan backend joins the registry when its folder is in the tree (hal/ is configured
 # after firmware/, so test for the folder, not the target).
 if(EXISTS "${PROJECT_SOURCE_DIR}/hal/socketcan/CMakeLists.txt")

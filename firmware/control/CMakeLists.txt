@@ -2,6 +2,7 @@
 # vsa::control: the portable control core (no OS, no heap after construction, no exceptions).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 add_library(vsa_control
+  src/command_limits.cpp
   src/controller.cpp
   src/controller_command.cpp
   src/controller_setpoints.cpp

@@ -6,7 +6,9 @@
 //       one JSON object: max and RMS relative error of the table against the elastica over N
 //       seeded random points of the envelope (T and k, where |T| > 0.1 % of its maximum), and
 //       the table's size in bytes. host_tools/vsa bench model runs both and reports the goals.
+#include <CLI/CLI.hpp>
 #include <benchmark/benchmark.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdint>
@@ -121,50 +123,75 @@ int Accuracy(std::size_t n, std::uint64_t seed) {
     k.Add(std::fabs(t.k_Nm_per_rad / e.k_Nm_per_rad - 1.0));
   }
   const double m = compared > 0 ? static_cast<double>(compared) : 1.0;
-  std::printf(
-      "{\"points\": %zu, \"seed\": %llu, \"compared\": %zu, \"invalid\": %zu, "
-      "\"tau_threshold_Nm\": %.17g, \"tau_max_rel_err\": %.6e, \"tau_rms_rel_err\": %.6e, "
-      "\"k_max_rel_err\": %.6e, \"k_rms_rel_err\": %.6e, \"table_bytes\": %zu, "
-      "\"grid\": \"%ux%u\", \"source\": \"%s\"}\n",
-      n, static_cast<unsigned long long>(seed), compared, invalid, 1e-3 * tau_max_Nm, tau.max,
-      std::sqrt(tau.sum_sq / m), k.max, std::sqrt(k.sum_sq / m),
-      vsa::SpringTableBytes(bench.data), unsigned{bench.data.n_w}, unsigned{bench.data.n_X},
-      bench.data.source);
+  nlohmann::ordered_json json;
+  json["points"] = n;
+  json["seed"] = seed;
+  json["compared"] = compared;
+  json["invalid"] = invalid;
+  json["tau_threshold_Nm"] = 1e-3 * tau_max_Nm;
+  json["tau_max_rel_err"] = tau.max;
+  json["tau_rms_rel_err"] = std::sqrt(tau.sum_sq / m);
+  json["k_max_rel_err"] = k.max;
+  json["k_rms_rel_err"] = std::sqrt(k.sum_sq / m);
+  json["table_bytes"] = vsa::SpringTableBytes(bench.data);
+  json["grid"] = std::to_string(bench.data.n_w) + "x" + std::to_string(bench.data.n_X);
+  json["source"] = bench.data.source;
+  std::printf("%s\n", json.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace).c_str());
   return invalid == 0 ? 0 : 1;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Our options; everything else is Google Benchmark's (--benchmark_format=json, ...).
   bool accuracy = false;
-  for (int i = 1; i < argc; ++i) accuracy = accuracy || std::string(argv[i]) == "--accuracy";
-  if (!accuracy) {
-    benchmark::Initialize(&argc, argv);
-    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 2;
-    benchmark::RunSpecifiedBenchmarks();
-    benchmark::Shutdown();
-    return 0;
-  }
   std::size_t points = 100000;
   std::uint64_t seed = 1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    char* end = nullptr;
-    if (arg == "--accuracy") continue;
-    if ((arg == "--points" || arg == "--seed") && i + 1 < argc) {
-      const unsigned long long v = std::strtoull(argv[++i], &end, 10);
-      if (*end == '\0' && v > 0) {
-        if (arg == "--points") {
-          points = static_cast<std::size_t>(v);
-        } else {
-          seed = v;
+  CLI::App app("vsa_bench_model: what the spring models cost, and how close the table is to the elastica",
+               "vsa_bench_model");
+  app.allow_extras();
+  app.add_flag("--accuracy", accuracy, "the table against the elastica (one JSON object) instead of the timings");
+  const auto positive = CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+        if (text.empty() || text[0] == '-' || *end != '\0' || v == 0) {
+          return "must be a positive integer, got '" + text + "'";
         }
-        continue;
-      }
-    }
-    std::fprintf(stderr, "vsa_bench_model: error: --accuracy takes --points N and --seed S "
-                         "(positive integers), got '%s'\n", arg.c_str());
+        return {};
+      },
+      "");
+  app.add_option("--points", points, "--accuracy: seeded random points of the envelope (default 100000)")
+      ->type_name("N")
+      ->check(positive);
+  app.add_option("--seed", seed, "--accuracy: the random seed (default 1)")->type_name("S")->check(positive);
+  app.footer("Google Benchmark's own flags (--benchmark_filter=..., --benchmark_format=json, ...) pass through.");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(app.help().c_str(), stdout);
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "vsa_bench_model: error: %s\n", e.what());
     return 2;
   }
-  return Accuracy(points, seed);
+  if (accuracy) {
+    if (!app.remaining().empty()) {
+      std::fprintf(stderr, "vsa_bench_model: error: --accuracy takes --points N and --seed S, got '%s'\n",
+                   app.remaining().front().c_str());
+      return 2;
+    }
+    return Accuracy(points, seed);
+  }
+  // Google Benchmark parses the rest itself.
+  std::vector<std::string> rest = app.remaining();
+  std::vector<char*> benchmark_argv = {argv[0]};
+  for (std::string& arg : rest) benchmark_argv.push_back(arg.data());
+  int benchmark_argc = static_cast<int>(benchmark_argv.size());
+  benchmark_argv.push_back(nullptr);
+  benchmark::Initialize(&benchmark_argc, benchmark_argv.data());
+  if (benchmark::ReportUnrecognizedArguments(benchmark_argc, benchmark_argv.data())) return 2;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
 }

@@ -13,7 +13,7 @@ struct Sweep {
   double At(int i) const { return n == 1 ? start : start + (stop - start) * i / (n - 1); }
 };
 
-enum class Mode { kHelp, kPoint, kDeltaSweep, kXrSweep, kCantilever, kInverse };
+enum class Mode { kHelp, kPoint, kDeltaSweep, kXrSweep, kCantilever, kInverse, kCommandLimits };
 
 /// What the command line asks for; only the fields of `mode` are meaningful.
 struct CliOptions {
@@ -23,7 +23,7 @@ struct CliOptions {
   double delta_rad = 0.0;
   double x_r_m = 0.0;
   double alpha = 0.0;
-  double k_Nm_per_rad = 0.0;
+  double k_Nm_per_rad = 0.0;   ///< --inverse-k, or --stiffness of --command-limits (0: none)
   Sweep delta_sweep;
   Sweep x_r_sweep;
 };
@@ -38,6 +38,6 @@ struct CliParse {
 CliParse ParseCli(int argc, const char* const* argv);
 
 /// The --help text.
-const char* CliUsage();
+std::string CliUsage();
 
 }  // namespace vsa::model_cli

@@ -6,6 +6,7 @@
 
 #include "cli_args.h"
 #include "output.h"
+#include "vsa/control/command_limits.h"
 #include "vsa/config/config_file.h"
 #include "vsa/sim/cantilever.h"
 #include "vsa/sim/elastica_spring_model.h"
@@ -48,6 +49,22 @@ std::unique_ptr<vsa::SpringModel> MakeModel(const CliOptions& o, std::string* er
   return std::make_unique<vsa::SpringTable>(table);
 }
 
+// What the firmware would let an operator command with this config (the table it runs as the
+// spring estimate); without --config, the config the table was generated from.
+int PrintCommandLimits(const CliOptions& o) {
+  const vsa::SpringTableData& table = vsa::DefaultSpringTableData();
+  const std::string path = o.config.empty() ? std::string(table.source) : o.config;
+  const vsa::ConfigLoad load = vsa::LoadActuatorConfig(path);
+  if (!load.ok) return Fail(load.error);
+  const vsa::SpringTableCheck check = vsa::CheckSpringTableMatches(table, load.config);
+  if (!check.ok) return Fail(path + ": " + check.message);
+  const vsa::SpringTable spring(table);
+  std::cout << vsa::model_cli::CommandLimitsJson(path, vsa::ComputeCommandLimits(load.config, spring, o.k_Nm_per_rad))
+            << "\n";
+  std::cout.flush();
+  return std::cout ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -58,6 +75,7 @@ int main(int argc, char** argv) {
     std::cout << vsa::model_cli::CliUsage();
     return 0;
   }
+  if (o.mode == Mode::kCommandLimits) return PrintCommandLimits(o);
   if (o.mode == Mode::kCantilever) {
     const vsa::CantileverPoint p = vsa::CantileverFromLoadIndex(o.alpha);
     if (!p.valid) return Fail("--cantilever: no solution for alpha = " + std::to_string(o.alpha));
@@ -95,6 +113,7 @@ int main(int argc, char** argv) {
     }
     case Mode::kHelp:
     case Mode::kCantilever:
+    case Mode::kCommandLimits:
       break;
   }
   std::cout.flush();

@@ -3,12 +3,13 @@
 
 #include <string>
 
+#include "vsa/control/command_limits.h"
 #include "vsa/sim/cantilever.h"
 #include "vsa/spring/spring_model.h"
 
 namespace vsa::model_cli {
 
-/// Shortest text that reads back to the same double (JSON and CSV alike; never NaN here).
+/// Shortest text that reads back to the same double (the CSV; never NaN or -0 here).
 std::string Number(double v);
 
 /// One JSON object: model, delta_rad, x_r_m, tau_Nm, k_Nm_per_rad, phi_rad, F_ax_N, tau_d_Nm,
@@ -24,5 +25,8 @@ std::string InverseJson(double k_Nm_per_rad, double delta_rad, const SpringInver
 
 /// {"alpha", "x_over_s", "y_over_s", "theta0_rad"}
 std::string CantileverJson(double alpha, const CantileverPoint& p);
+
+/// {"config", then every field of CommandLimits by its name}; config: the file the limits are of.
+std::string CommandLimitsJson(const std::string& config, const CommandLimits& limits);
 
 }  // namespace vsa::model_cli

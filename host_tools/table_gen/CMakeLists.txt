@@ -7,5 +7,6 @@ add_library(vsa::spring_table_builder ALIAS vsa_spring_table_builder)
 target_include_directories(vsa_spring_table_builder PUBLIC include)
 target_link_libraries(vsa_spring_table_builder PUBLIC vsa::spring PRIVATE vsa::elastica vsa::warnings)
 
+find_package(CLI11 CONFIG REQUIRED)
 add_executable(vsa_table_gen src/main.cpp)
-target_link_libraries(vsa_table_gen PRIVATE vsa::spring_table_builder vsa::config_file vsa::warnings)
+target_link_libraries(vsa_table_gen PRIVATE vsa::spring_table_builder vsa::config_file CLI11::CLI11 vsa::warnings)

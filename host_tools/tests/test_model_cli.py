@@ -176,14 +176,17 @@ def test_table_refuses_another_config(tmp_path):
     (["--model", "small", "--xr", "0.03", "--delta-range", "0:1"], ["--delta-range", "START:STOP:N"]),
     (["--model", "small", "--xr", "0.03", "--delta-range", "0:1:0"], ["--delta-range", "N in [1, 1000000]"]),
     (["--model", "small", "--delta", "0.1", "--xr", "0.03", "--speed", "3"], ["unknown option '--speed'", "allowed:"]),
-    (["--model", "small", "--delta", "0.1", "--delta", "0.2", "--xr", "0.03"], ["--delta", "given twice"]),
-    (["--model", "small", "--xr"], ["--xr", "missing value"]),
+    (["--model", "small", "--delta", "0.1", "--delta", "0.2", "--xr", "0.03"], ["--delta", "At Most 1", "received 2"]),
+    (["--model", "small", "--xr"], ["--xr", "required", "missing"]),
     (["--cantilever", "-1"], ["--cantilever", "[0, 100]"]),
     (["--cantilever", "1", "--model", "small"], ["cannot be combined with --cantilever"]),
     (["--inverse-k", "100"], ["missing --delta", "--inverse-k"]),
     (["--model", "small", "--delta", "0", "--xr", "0.03", "--config", "/nonexistent/a.yaml"],
      ["/nonexistent/a.yaml", "cannot open"]),
     ([], ["nothing to do"]),
+    (["--command-limits", "--stiffness", "abc"], ["--stiffness", "expected a finite number", "'abc'"]),
+    (["--command-limits", "--model", "small"], ["cannot be combined with --command-limits"]),
+    (["--model", "small", "--delta", "0", "--xr", "0.03", "--stiffness", "100"], ["--stiffness", "cannot be combined"]),
 ])
 def test_bad_arguments_exit_2_naming_the_argument(args, words):
     done = run(*args)
@@ -197,6 +200,51 @@ def test_help():
     done = run("--help")
     assert done.returncode == 0
     assert "--delta-range START:STOP:N" in done.stdout and "--cantilever ALPHA" in done.stdout
+    assert "--command-limits [--stiffness K]" in done.stdout and "[N m/rad]" in done.stdout
+
+
+def test_command_limits_are_the_firmware_table_at_rest():
+    out = json_of("--command-limits", "--config", DEFAULT_CONFIG)
+    assert out["config"] == str(DEFAULT_CONFIG)
+    cfg = yaml.safe_load(DEFAULT_CONFIG.read_text())
+    lo, hi = cfg["spring"]["x_r_min_m"], cfg["spring"]["x_r_max_m"]
+    assert (out["x_r_min_m"], out["x_r_max_m"]) == (lo, hi)
+    # The stiffness range is the table's k at delta = 0 at the ends of the roller travel, exactly.
+    assert out["k_min_Nm_per_rad"] == json_of("--model", "table", "--delta", "0", "--xr", hi)["k_Nm_per_rad"]
+    assert out["k_max_Nm_per_rad"] == json_of("--model", "table", "--delta", "0", "--xr", lo)["k_Nm_per_rad"]
+    assert out["equilibrium_min_rad"] == cfg["link"]["position_min_rad"]
+    assert out["equilibrium_max_rad"] == cfg["link"]["position_max_rad"]
+    assert out["sweep_period_min_s"] == cfg["control"]["sweep_period_min_s"]
+    assert out["sweep_period_max_s"] == cfg["control"]["sweep_period_max_s"]
+    assert out["deflection_use_fraction"] == cfg["control"]["deflection_use_fraction"]
+    assert json_of("--command-limits") == out  # without --config: the config the table was built from
+
+
+def test_command_limits_torque_at_a_stiffness():
+    at_250 = json_of("--command-limits", "--stiffness", "250")
+    assert at_250["stiffness_Nm_per_rad"] == 250
+    # |T| at 0.9 delta_max of the roller position for k = 250 (the table's own numbers, near enough:
+    # the firmware interpolates delta_max over 65 roller positions).
+    x_r = json_of("--inverse-k", "250", "--delta", "0")["x_r_m"]
+    d_max = json_of("--model", "table", "--delta", "0", "--xr", x_r)["delta_max_rad"]
+    tau = json_of("--model", "table", "--delta", 0.9 * d_max, "--xr", x_r)["tau_Nm"]
+    assert at_250["torque_max_Nm"] == pytest.approx(abs(tau), rel=1e-4)
+    # A stiffness past the range is clamped into it first, as the firmware does.
+    stiffest = json_of("--command-limits", "--stiffness", "1e6")
+    assert stiffest["stiffness_Nm_per_rad"] == stiffest["k_max_Nm_per_rad"]
+    assert stiffest["torque_max_Nm"] > at_250["torque_max_Nm"]
+
+
+def test_json_strings_are_escaped(tmp_path):
+    """A config path with a quote, a backslash and a non-ASCII letter comes back as the same string
+    (the old hand-written writer put strings between quotes as they were: invalid JSON)."""
+    folder = tmp_path / 'a "quoted" \\ back\\slashed δ folder'
+    folder.mkdir()
+    path = folder / "actuator.yaml"
+    path.write_text(DEFAULT_CONFIG.read_text())
+    out = json_of("--command-limits", "--config", path)
+    assert out["config"] == str(path)
+    assert out["k_max_Nm_per_rad"] == json_of("--command-limits")["k_max_Nm_per_rad"]
 
 
 def run_table_gen(*args):

@@ -281,7 +281,7 @@ class CanSession(Session):
     def drives_argv(self) -> list[str]:
         o = self.options
         argv = [str(binary(DRIVES_BINARY)), "--iface", o.iface, "--control-stdin",
-                "--actuator-config", str(self.config_path), "--sim-config", str(self.sim_config_path),
+                "--config", str(self.config_path), "--sim-config", str(self.sim_config_path),
                 "--can-config", str(o.can_config)]
         if o.drives_lockstep:
             argv.append("--lockstep")

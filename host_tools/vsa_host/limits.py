@@ -1,23 +1,35 @@
 # SPDX-License-Identifier: Apache-2.0
-"""What an operator may ask of the actuator, from its config and the spring model.
+"""What an operator may ask of the actuator: the firmware's own limits, asked of its C++.
 
     lim = limits.load()                      # the default actuator
     lim.check_stiffness(300.0)               # ValueError naming the allowed range otherwise
 
-The stiffness range is the model's k at delta = 0 over the roller travel (the same table the
-firmware runs: host_tools/vsa model --model table --delta 0 --xr X); the firmware narrows it
-further with the deflection of the moment, and clamps (telemetry says so).
+The numbers come from the control core's ComputeCommandLimits (vsa/control/command_limits.h, the
+function the controller's checks use) through `vsa model --command-limits [--stiffness K]`, never
+derived again here: the stiffness range is the firmware's table's k at delta = 0 over the roller
+travel (the firmware narrows it further with the deflection of the moment, and clamps: telemetry
+says so), the torque limit the one torque mode clamps to at that stiffness.
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
-
 from . import model
 from .paths import DEFAULT_CONFIG
+
+
+def command_limits(config: Path, stiffness_Nm_per_rad: float | None = None) -> dict:
+    """The firmware's command limits for `config` as the model CLI's JSON object (ValueError if refused)."""
+    args = ["--command-limits", "--config", str(config)]
+    if stiffness_Nm_per_rad is not None:
+        args += ["--stiffness", repr(float(stiffness_Nm_per_rad))]
+    try:
+        return json.loads(model._run(args))
+    except model.ModelError as e:
+        raise ValueError(str(e)) from e
 
 
 @dataclass(frozen=True)
@@ -57,11 +69,9 @@ class Limits:
                              f"{self.sweep_period_max_s:g} s (control.sweep_period_min_s/max_s, {self.config.name})")
 
     def torque_max_Nm(self, k: float) -> float:
-        """|torque| the stress limit allows at stiffness k: T at deflection_use_fraction x delta_max."""
-        x_r = model_inverse_k(k, self.config)
-        d_max = model.point("table", 0.0, x_r, _model_config(self.config))["delta_max_rad"]
-        return abs(model.point("table", self.deflection_use_fraction * d_max, x_r,
-                               _model_config(self.config))["tau_Nm"])
+        """|torque| torque mode allows at stiffness k (the firmware's limit: T at deflection_use_fraction
+        x delta_max of the roller position for k, k clamped into the range first as the firmware does)."""
+        return float(command_limits(self.config, k)["torque_max_Nm"])
 
     def check_torque(self, torque: float, k: float) -> None:
         self._finite("torque", torque)
@@ -72,34 +82,10 @@ class Limits:
                              f"{self.deflection_use_fraction:g} x δ_max at that stiffness)")
 
 
-def _model_config(config: Path) -> str | None:
-    # The model CLI's own default is the config the firmware's table was generated from.
-    return None if Path(config).resolve() == DEFAULT_CONFIG.resolve() else str(config)
-
-
-def model_inverse_k(k: float, config: Path) -> float:
-    """Roller position with k(delta = 0, x_r) = k (the table's inverse)."""
-    import json
-
-    args = ["--inverse-k", repr(float(k)), "--delta", "0", "--model", "table"]
-    if _model_config(config):
-        args += ["--config", str(config)]
-    out = json.loads(model._run(args))
-    return float(out["x_r_m"])
-
-
 def load(config: Path = DEFAULT_CONFIG) -> Limits:
-    """The limits of the actuator `config` describes (a ValueError naming a missing key)."""
+    """The limits of the actuator `config` describes (a ValueError with the config reader's message)."""
     config = Path(config)
-    try:
-        cfg = yaml.safe_load(config.read_text())
-        spring, link, control = cfg["spring"], cfg["link"], cfg["control"]
-        lo, hi = float(spring["x_r_min_m"]), float(spring["x_r_max_m"])
-        k_at = lambda x: model.point("table", 0.0, x, _model_config(config))["k_Nm_per_rad"]  # noqa: E731
-        return Limits(config, k_at(hi), k_at(lo), lo, hi, float(link["position_min_rad"]),
-                      float(link["position_max_rad"]), float(control["sweep_period_min_s"]),
-                      float(control["sweep_period_max_s"]), float(control["deflection_use_fraction"]))
-    except OSError as e:
-        raise ValueError(f"cannot read the actuator config {config}: {e.strerror}") from e
-    except (KeyError, TypeError) as e:
-        raise ValueError(f"{config}: missing key {e} (see host_tools/config/default_actuator.yaml)") from e
+    lim = command_limits(config)
+    return Limits(config, lim["k_min_Nm_per_rad"], lim["k_max_Nm_per_rad"], lim["x_r_min_m"], lim["x_r_max_m"],
+                  lim["equilibrium_min_rad"], lim["equilibrium_max_rad"], lim["sweep_period_min_s"],
+                  lim["sweep_period_max_s"], lim["deflection_use_fraction"])

@@ -7,7 +7,8 @@ add_library(vsa::odrive_emulator ALIAS vsa_odrive_emulator)
 target_include_directories(vsa_odrive_emulator PUBLIC include)
 target_link_libraries(vsa_odrive_emulator PUBLIC vsa::can_codec vsa::hal_interface PRIVATE vsa::warnings)
 
+find_package(CLI11 CONFIG REQUIRED)
 add_executable(vsa_can_drives src/main.cpp)
 target_link_libraries(vsa_can_drives PRIVATE vsa::odrive_emulator vsa::hal_socketcan vsa::plant vsa::plant_config
-                                             vsa::config_file vsa::warnings)
+                                             vsa::config_file CLI11::CLI11 vsa::warnings)
 target_compile_definitions(vsa_can_drives PRIVATE VSA_CONFIG_DIR="${PROJECT_SOURCE_DIR}/host_tools/config")

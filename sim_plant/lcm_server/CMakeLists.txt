@@ -3,11 +3,12 @@
 #   vsa::plant_server  lockstep / real-time stepping of vsa::plant over LCM (in-process API)
 #   vsa_sim_plant      the program
 include(VsaLcm)
+find_package(CLI11 CONFIG REQUIRED)
 
 add_library(vsa_plant_server src/plant_server.cpp src/plant_state_lcm.cpp src/server_args.cpp)
 add_library(vsa::plant_server ALIAS vsa_plant_server)
 target_include_directories(vsa_plant_server PUBLIC include)
-target_link_libraries(vsa_plant_server PUBLIC vsa::plant vsa::lcm_bridge PRIVATE vsa::warnings)
+target_link_libraries(vsa_plant_server PUBLIC vsa::plant vsa::lcm_bridge PRIVATE CLI11::CLI11 vsa::warnings)
 
 add_executable(vsa_sim_plant src/main.cpp)
 target_link_libraries(vsa_sim_plant PRIVATE vsa::plant_server vsa::plant_config vsa::config_file vsa::warnings)

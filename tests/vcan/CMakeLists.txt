@@ -19,7 +19,10 @@ target_link_libraries(vcan_transport_test PRIVATE GTest::gtest GTest::gtest_main
 vsa_add_vcan_program(vcan_drives_test vcan_drives_test.cpp)
 target_link_libraries(vcan_drives_test PRIVATE GTest::gtest GTest::gtest_main)
 add_dependencies(vcan_drives_test vsa_can_drives)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 vsa_add_vcan_program(vsa_can_loop_bench can_loop_bench.cpp)
+target_link_libraries(vsa_can_loop_bench PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_test(NAME vcan_transport COMMAND ${VSA_VCAN_RUN} --timeout 600 -- $<TARGET_FILE:vcan_transport_test>)
 add_test(NAME vcan_drives COMMAND ${VSA_VCAN_RUN} --timeout 1200 -- $<TARGET_FILE:vcan_drives_test>)

@@ -9,7 +9,11 @@
 // usage: vsa_can_loop_bench --iface NAME --can-config PATH [--cycles N] [--rate-hz HZ] [--label TEXT]
 //                           [--reenable 1]   (after measuring: disable, enable again, a few cycles)
 
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -38,24 +42,22 @@ int main(int argc, char** argv) {
   std::string iface, config_path, label = "bench";
   int cycles = 2000;
   double rate_hz = 0.0;
-  bool reenable = false;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--iface") iface = v;
-    else if (a == "--can-config") config_path = v;
-    else if (a == "--cycles") cycles = std::atoi(v.c_str());
-    else if (a == "--rate-hz") rate_hz = std::atof(v.c_str());
-    else if (a == "--label") label = v;
-    else if (a == "--reenable") reenable = v == "1";
-    else {
-      std::fprintf(stderr, "vsa_can_loop_bench: unknown argument '%s'\n", a.c_str());
-      return 2;
-    }
-  }
-  if (iface.empty() || config_path.empty() || cycles < 1 || rate_hz < 0.0) {
-    std::fprintf(stderr,
-                 "usage: vsa_can_loop_bench --iface NAME --can-config PATH [--cycles N>=1] [--rate-hz HZ>=0]\n");
-    return 2;
+  int reenable = 0;
+  CLI::App app("vsa_can_loop_bench: the socketcan HAL's cycle against drives on a CAN interface");
+  app.add_option("--iface", iface, "the SocketCAN interface (required)")->type_name("NAME")->required();
+  app.add_option("--can-config", config_path, "the CAN bus config (required)")->type_name("PATH")->required();
+  app.add_option("--cycles", cycles, "cycles to measure (default 2000)")->type_name("N")->check(CLI::Range(1, 100000000));
+  app.add_option("--rate-hz", rate_hz, "loop rate [Hz]; 0: free-running (default)")
+      ->type_name("HZ")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--label", label, "names the run in the output (default bench)")->type_name("TEXT");
+  app.add_option("--reenable", reenable, "1: after measuring, disable, enable again, a few cycles (for captures)")
+      ->type_name("0|1")
+      ->check(CLI::IsMember({0, 1}));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
   }
   const vsa::CanBusConfigLoad load = vsa::LoadCanBusConfig(config_path);
   if (!load.ok) {
@@ -100,7 +102,7 @@ int main(int argc, char** argv) {
   }
   const double elapsed_s = static_cast<double>(vsa::MonotonicNowUs() - start_us) * 1e-6;
   const vsa::SocketCanHalStats after = hal.stats();
-  if (reenable) {  // the state requests of a re-enable, on the bus (for captures)
+  if (reenable != 0) {  // the state requests of a re-enable, on the bus (for captures)
     hal.Write(vsa::MotorCommand{});
     hal.Read(&fb);
     for (int i = 0; i < 20; ++i) {
@@ -130,9 +132,17 @@ int main(int argc, char** argv) {
               "%.1f %% at 1 kHz; the bus alone allows %.0f Hz\n",
               label.c_str(), frames_per_cycle, tx / cycles, rx / cycles, 100.0 * load_at_rate, 100.0 * load_at_1khz,
               kBusBitRate / (kBitsPerFrame * frames_per_cycle));
-  std::printf("{\"label\": \"%s\", \"cycles\": %d, \"rate_hz\": %.1f, \"round_trip_us\": {\"p50\": %.1f, "
-              "\"p99\": %.1f, \"max\": %.1f}, \"stale\": %d, \"frames_per_cycle\": %.3f, \"bus_load_at_rate\": %.4f, "
-              "\"bus_load_at_1khz\": %.4f}\n",
-              label.c_str(), cycles, rate, p50, p99, max, stale, frames_per_cycle, load_at_rate, load_at_1khz);
+  // One JSON object for scripts; the rounding is what the numbers can tell.
+  const auto rounded = [](double v, double unit) { return std::round(v / unit) * unit; };
+  nlohmann::ordered_json json;
+  json["label"] = label;
+  json["cycles"] = cycles;
+  json["rate_hz"] = rounded(rate, 0.1);
+  json["round_trip_us"] = {{"p50", rounded(p50, 0.1)}, {"p99", rounded(p99, 0.1)}, {"max", rounded(max, 0.1)}};
+  json["stale"] = stale;
+  json["frames_per_cycle"] = rounded(frames_per_cycle, 0.001);
+  json["bus_load_at_rate"] = rounded(load_at_rate, 0.0001);
+  json["bus_load_at_1khz"] = rounded(load_at_1khz, 0.0001);
+  std::printf("%s\n", json.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace).c_str());
   return 0;
 }

@@ -1,44 +1,94 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "vsa/app/app_options.h"
 
+#include <CLI/CLI.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <string_view>
 
 #include "vsa/app/hal_registry.h"
 
 namespace vsa::app {
 namespace {
 
-bool ParseNumber(std::string_view text, double* value) {
-  const std::string copy(text);
-  char* end = nullptr;
-  const double v = std::strtod(copy.c_str(), &end);
-  if (copy.empty() || end != copy.c_str() + copy.size() || !std::isfinite(v)) return false;
-  *value = v;
-  return true;
+// CLI11 runs a check on the text before converting it; the message is "--flag: <what it says>".
+// Numbers are converted here with strtod/strtoull (CLI11 2.1 takes "-3" for an unsigned).
+CLI::Validator Positive() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || !(v > 0.0)) {
+          return "must be a number > 0, got '" + text + "'";
+        }
+        return {};
+      },
+      "");
 }
 
-bool ParseCount(std::string_view text, std::uint64_t* value) {
-  const std::string copy(text);
-  if (copy.empty() || copy[0] == '-' || copy[0] == '+') return false;
-  char* end = nullptr;
-  const unsigned long long v = std::strtoull(copy.c_str(), &end, 10);
-  if (end != copy.c_str() + copy.size()) return false;
-  *value = v;
-  return true;
+CLI::Validator Count(std::uint64_t lo, std::uint64_t hi, std::string allowed) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+        if (text.empty() || text[0] == '-' || text[0] == '+' || *end != '\0' || v < lo || v > hi) {
+          return "must be " + allowed + ", got '" + text + "'";
+        }
+        return {};
+      },
+      "");
 }
 
-constexpr const char* kValueFlags[] = {"--config",    "--hal",           "--lcm-url",         "--cycles",
-                                       "--duration",  "--telemetry-rate-hz", "--rt-priority", "--lockstep-timeout",
-                                       "--start-timeout", "--iface",     "--can-config"};
+// The command line, described once: parsing and --help both come from here.
+void Describe(CLI::App& app, AppOptions& o) {
+  std::string backends = "the HAL backend (default sim):";
+  for (const HalBackend& b : HalBackends()) backends += std::string("\n  ") + b.name + ": " + b.help;
+  app.name("vsa_firmware");
+  app.description("vsa_firmware: the actuator's control loop (a fixed-rate read -> update -> write cycle)");
+  app.get_formatter()->column_width(26);
+  app.allow_extras();  // unknown options are reported with the allowed ones (see ParseAppOptions)
+  app.add_option("--config", o.config_path, "the actuator config (required)")->type_name("ACTUATOR.yaml");
+  app.add_option("--hal", o.hal, backends)->type_name("NAME");
+  app.add_option("--lcm-url", o.lcm_url,
+                 "LCM for commands, telemetry and the sim HAL\n"
+                 "(default udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152)")
+      ->type_name("URL");
+  app.add_flag("--lockstep", o.lockstep,
+               "no sleeping: the period from the config; the HAL's Read paces the loop\n"
+               "(sim: the plant's answer; can: the drives' estimates, with lockstep drives)");
+  app.add_option("--lockstep-timeout", o.lockstep_timeout_s,
+                 "lockstep: longest wait for the plant's answer [s] (default 0.25)")
+      ->type_name("S")
+      ->check(Positive());
+  app.add_option("--start-timeout", o.start_timeout_s, "longest wait for the HAL to come up [s] (default 5)")
+      ->type_name("S")
+      ->check(Positive());
+  app.add_option("--cycles", o.cycles, "run N cycles, then exit 0")
+      ->type_name("N")
+      ->check(Count(1, UINT64_MAX, "a whole number >= 1"));
+  app.add_option("--duration", o.duration_s, "run S seconds (of simulated time in lockstep), then exit 0")
+      ->type_name("S")
+      ->check(Positive());
+  app.add_option("--telemetry-rate-hz", o.telemetry_rate_hz,
+                 "telemetry rate [Hz], a divisor of control.rate_hz (default control.telemetry_rate_hz)")
+      ->type_name("HZ")
+      ->check(Positive());
+  app.add_option("--rt-priority", o.rt_priority,
+                 "SCHED_FIFO priority of the control thread, 1..99; 0: none\n"
+                 "(default 80 in real time, none in lockstep)")
+      ->type_name("N")
+      ->check(Count(0, 99, "a whole number 0..99 (0: no SCHED_FIFO)"));
+  app.add_flag_callback("--no-mlockall", [&o] { o.mlock = false; }, "do not lock the process's memory");
+  app.add_option("--iface", o.iface, "--hal can: the SocketCAN interface")->type_name("NAME");
+  app.add_option("--can-config", o.can_config, "--hal can: the CAN bus config")->type_name("FILE");
+  app.footer("Bad arguments exit with status 2, naming the option and what it allows.");
+}
 
-bool TakesValue(std::string_view flag) {
-  for (const char* f : kValueFlags) {
-    if (flag == f) return true;
-  }
-  return false;
+std::string OptionNames(const CLI::App& app) {
+  std::string names;
+  for (const CLI::Option* option : app.get_options()) names += (names.empty() ? "" : ", ") + option->get_name();
+  return names;
 }
 
 std::string Hz(double value) {
@@ -50,89 +100,30 @@ std::string Hz(double value) {
 }  // namespace
 
 std::string AppUsage() {
-  std::string backends;
-  for (const HalBackend& b : HalBackends()) {
-    backends += std::string("                          ") + b.name + ": " + b.help + "\n";
-  }
-  return "usage: vsa_firmware --config ACTUATOR.yaml [options]\n"
-         "  --hal NAME              the HAL backend (default sim):\n" +
-         backends +
-         "  --lcm-url URL           LCM for commands, telemetry and the sim HAL\n"
-         "                          (default udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152)\n"
-         "  --lockstep              no sleeping: the period from the config; the HAL's Read paces the loop\n"
-         "                          (sim: the plant's answer; can: the drives' estimates, with lockstep drives)\n"
-         "  --lockstep-timeout S    lockstep: longest wait for the plant's answer (default 0.25)\n"
-         "  --start-timeout S       longest wait for the HAL to come up (default 5)\n"
-         "  --cycles N              run N cycles, then exit 0\n"
-         "  --duration S            run S seconds (of simulated time in lockstep), then exit 0\n"
-         "  --telemetry-rate-hz HZ  telemetry rate, a divisor of control.rate_hz (default control.telemetry_rate_hz)\n"
-         "  --rt-priority N         SCHED_FIFO priority of the control thread, 1..99; 0: none\n"
-         "                          (default 80 in real time, none in lockstep)\n"
-         "  --no-mlockall           do not lock the process's memory\n"
-         "  --iface NAME            --hal can: the SocketCAN interface\n"
-         "  --can-config FILE       --hal can: the CAN bus config\n"
-         "  --help                  this text\n";
+  AppOptions unused;
+  CLI::App app;
+  Describe(app, unused);
+  return app.help();
 }
 
 AppOptionsParse ParseAppOptions(int argc, const char* const* argv) {
   AppOptionsParse out;
   AppOptions& o = out.options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view flag = argv[i];
-    if (flag == "--help" || flag == "-h") {
-      o.help = true;
-      out.ok = true;
-      return out;
-    }
-    if (flag == "--lockstep") {
-      o.lockstep = true;
-      continue;
-    }
-    if (flag == "--no-mlockall") {
-      o.mlock = false;
-      continue;
-    }
-    if (!TakesValue(flag)) {
-      out.error = "unknown option '" + std::string(flag) +
-                  "' (allowed: --config, --hal, --lcm-url, --lockstep, --lockstep-timeout, --start-timeout, "
-                  "--cycles, --duration, --telemetry-rate-hz, --rt-priority, --no-mlockall, --iface, "
-                  "--can-config, --help)";
-      return out;
-    }
-    if (i + 1 >= argc) {
-      out.error = std::string(flag) + ": needs a value";
-      return out;
-    }
-    const std::string_view value = argv[++i];
-    const auto bad = [&](const char* allowed) {
-      out.error = std::string(flag) + ": must be " + allowed + ", got '" + std::string(value) + "'";
-      return out;
-    };
-    double number = 0.0;
-    std::uint64_t count = 0;
-    if (flag == "--config") {
-      o.config_path = value;
-    } else if (flag == "--hal") {
-      o.hal = value;
-    } else if (flag == "--lcm-url") {
-      o.lcm_url = value;
-    } else if (flag == "--iface") {
-      o.iface = value;
-    } else if (flag == "--can-config") {
-      o.can_config = value;
-    } else if (flag == "--cycles") {
-      if (!ParseCount(value, &count) || count == 0) return bad("a whole number >= 1");
-      o.cycles = count;
-    } else if (flag == "--rt-priority") {
-      if (!ParseCount(value, &count) || count > 99) return bad("a whole number 0..99 (0: no SCHED_FIFO)");
-      o.rt_priority = static_cast<int>(count);
-    } else {
-      if (!ParseNumber(value, &number) || !(number > 0.0)) return bad("a number > 0");
-      if (flag == "--duration") o.duration_s = number;
-      if (flag == "--telemetry-rate-hz") o.telemetry_rate_hz = number;
-      if (flag == "--lockstep-timeout") o.lockstep_timeout_s = number;
-      if (flag == "--start-timeout") o.start_timeout_s = number;
-    }
+  CLI::App app;
+  Describe(app, o);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    o.help = true;
+    out.ok = true;
+    return out;
+  } catch (const CLI::ParseError& e) {
+    out.error = e.what();
+    return out;
+  }
+  if (!app.remaining().empty()) {
+    out.error = "unknown option '" + app.remaining().front() + "' (allowed: " + OptionNames(app) + ")";
+    return out;
   }
   if (o.config_path.empty()) {
     out.error = "--config ACTUATOR.yaml is required (e.g. host_tools/config/default_actuator.yaml)";

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "vsa/control/command_limits.h"
 #include "vsa/control/controller.h"
 
 namespace vsa {
@@ -63,15 +64,13 @@ double Controller::SweepStiffness() const {
   return sweep_k_min_ * std::pow(sweep_k_max_ / sweep_k_min_, s);
 }
 
+// The host tools' torque limit is the same function (vsa_model --command-limits).
 double Controller::TorqueMax(double k_Nm_per_rad) const {
-  const SpringInverse inverse = spring_.InverseStiffness(k_Nm_per_rad, 0.0);
-  return TorqueMaxAt(inverse.valid ? inverse.x_r_m : inverse.x_r_nearest_m);
+  return CommandTorqueMax(spring_, deflection_limit_, k_Nm_per_rad);
 }
 
 double Controller::TorqueMaxAt(double x_r_m) const {
-  if (!(x_r_m > 0.0)) return 0.0;
-  const SpringState at_limit = spring_.Evaluate(deflection_limit_.UsableDeflection_rad(x_r_m), x_r_m);
-  return at_limit.valid ? std::fabs(at_limit.tau_Nm) : 0.0;
+  return CommandTorqueMaxAt(spring_, deflection_limit_, x_r_m);
 }
 
 double Controller::DeflectionForTorque(double torque_Nm) {

@@ -12,6 +12,8 @@
 // MESSAGE and Signal are the DBC's names without the "AxisN_" prefix (Heartbeat, Axis_Error, ...).
 // Unknown messages, signals or malformed values answer "error: ..." and the exit status is 1.
 
+#include <CLI/CLI.hpp>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -307,6 +309,17 @@ std::vector<std::string> Split(const std::string& line) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  CLI::App app(
+      "vsa_can_codec_tool: our CAN Simple codec on the command line. One request from the arguments,\n"
+      "or one a line from stdin, each answered on one line (see the top of can_codec_tool.cpp):\n"
+      "  encode MESSAGE NODE [Signal=value ...] | request MESSAGE NODE | decode III#HEXDATA\n"
+      "  | messages | tables | master-frames");
+  app.prefix_command();  // the request's words are the codec's, not options ("-1" is a bad NODE)
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   const std::vector<MessageSpec> messages = Messages();
   int rc = 0;
   auto run = [&](const std::vector<std::string>& words) {
@@ -317,8 +330,8 @@ int main(int argc, char** argv) {
       rc = 1;
     }
   };
-  if (argc > 1) {
-    run(std::vector<std::string>(argv + 1, argv + argc));
+  if (!app.remaining().empty()) {
+    run(app.remaining());
     return rc;
   }
   for (std::string line; std::getline(std::cin, line);) {

@@ -2,6 +2,8 @@
 // vsa_table_gen: writes the firmware's spring table (C++ source) from an actuator config.
 //   vsa_table_gen --config FILE --out FILE.cpp [--n-w N] [--n-x N] [--n-s N]
 // A bad config is refused with the reader's message on stderr and exit status 2.
+#include <CLI/CLI.hpp>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -14,20 +16,23 @@
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: vsa_table_gen --config FILE --out FILE.cpp [--n-w N] [--n-x N] [--n-s N]\n";
-
-int Fail(const std::string& message) {
-  std::cerr << "vsa_table_gen: error: " << message << "\n" << kUsage;
+int Fail(const std::string& message, const std::string& usage) {
+  std::cerr << "vsa_table_gen: error: " << message << "\n" << usage;
   return 2;
 }
 
-bool ParseCount(const std::string& text, int* value) {
-  char* end = nullptr;
-  const long v = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || v < 4 || v > 4096) return false;
-  *value = static_cast<int>(v);
-  return true;
+// CLI11 runs the check on the text before converting it; its message reads "--flag: <this>".
+CLI::Validator GridCount() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const long v = std::strtol(text.c_str(), &end, 10);
+        if (text.empty() || *end != '\0' || v < 4 || v > 4096) {
+          return "expected an integer in [4, 4096], got '" + text + "'";
+        }
+        return {};
+      },
+      "");
 }
 
 }  // namespace
@@ -36,29 +41,36 @@ int main(int argc, char** argv) {
   std::string config_path;
   std::string out_path;
   vsa::SpringTableGrid grid;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "-h" || arg == "--help") {
-      std::cout << kUsage;
-      return 0;
-    }
-    if (i + 1 >= argc) return Fail("option " + arg + " needs a value");
-    const std::string value = argv[++i];
-    if (arg == "--config") {
-      config_path = value;
-    } else if (arg == "--out") {
-      out_path = value;
-    } else if (arg == "--n-w" || arg == "--n-x" || arg == "--n-s") {
-      int* target = arg == "--n-w" ? &grid.n_w : arg == "--n-x" ? &grid.n_X : &grid.n_S;
-      if (!ParseCount(value, target)) {
-        return Fail(arg + ": expected an integer in [4, 4096], got '" + value + "'");
-      }
-    } else {
-      return Fail("unknown option " + arg + ": allowed: --config, --out, --n-w, --n-x, --n-s");
-    }
+  CLI::App app("vsa_table_gen: writes the firmware's spring table (C++ source) from an actuator config",
+               "vsa_table_gen");
+  app.add_option("--config", config_path, "the actuator config (required)")->type_name("FILE");
+  app.add_option("--out", out_path, "the C++ source to write (required)")->type_name("FILE.cpp");
+  app.add_option("--n-w", grid.n_w, "grid points in (|delta|/delta_max)^2 (default " + std::to_string(grid.n_w) + ")")
+      ->type_name("N")
+      ->check(GridCount());
+  app.add_option("--n-x", grid.n_X, "grid points in x_r^2 (default " + std::to_string(grid.n_X) + ")")
+      ->type_name("N")
+      ->check(GridCount());
+  app.add_option("--n-s", grid.n_S, "grid points along S^2 for the arc length (default " + std::to_string(grid.n_S) + ")")
+      ->type_name("N")
+      ->check(GridCount());
+  app.footer("A bad config is refused with the reader's message on stderr and exit status 2.");
+  app.allow_extras();  // reported below with the allowed options
+  const std::string usage = app.help();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << usage;
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    return Fail(e.what(), usage);
   }
-  if (config_path.empty()) return Fail("missing --config FILE");
-  if (out_path.empty()) return Fail("missing --out FILE.cpp");
+  if (!app.remaining().empty()) {
+    return Fail("unknown option " + app.remaining().front() + ": allowed: --config, --out, --n-w, --n-x, --n-s",
+                usage);
+  }
+  if (config_path.empty()) return Fail("missing --config FILE", usage);
+  if (out_path.empty()) return Fail("missing --out FILE.cpp", usage);
 
   const vsa::ConfigLoad load = vsa::LoadActuatorConfig(config_path);
   if (!load.ok) {

@@ -5,6 +5,8 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
+
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -30,25 +32,10 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void OnSignal(int) { g_stop = 1; }
 
-constexpr const char* kUsage =
-    "usage: vsa_can_drives --iface NAME [options]\n"
-    "  --iface NAME            SocketCAN interface (vcan0, can0, ...)\n"
-    "  --lockstep              step the plant one control period per pair of torque commands\n"
-    "                          (default: real time, in ticks of one control period)\n"
-    "  --tick-hz HZ            real-time plant tick rate (default: the actuator's control.rate_hz)\n"
-    "  --actuator-config PATH  default: host_tools/config/default_actuator.yaml\n"
-    "  --sim-config PATH       default: host_tools/config/sim_plant.yaml\n"
-    "  --can-config PATH       default: host_tools/config/can_bus.yaml\n"
-    "  --small-spring          closed-form spring instead of the tabulated elastica (fast start-up)\n"
-    "  --control-stdin         read test-control commands from stdin, answer on stdout\n"
-    "                          (silence|resume TARGET, error|fault TARGET BITS, repair TARGET,\n"
-    "                          stats, quit; EOF quits)\n"
-    "  --duration-s S          exit after S seconds (default: run until SIGINT/SIGTERM)\n";
-
 struct Options {
   std::string iface;
   bool lockstep = false;
-  double tick_hz = 0.0;
+  double tick_hz = 0.0;  ///< --rate-hz
   std::string actuator_config = std::string(VSA_CONFIG_DIR) + "/default_actuator.yaml";
   std::string sim_config = std::string(VSA_CONFIG_DIR) + "/sim_plant.yaml";
   std::string can_config = std::string(VSA_CONFIG_DIR) + "/can_bus.yaml";
@@ -57,58 +44,78 @@ struct Options {
   double duration_s = 0.0;
 };
 
-bool ParsePositive(const char* text, double* out) {
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !(v > 0.0) || v > 1e9) return false;
-  *out = v;
-  return true;
+// CLI11 runs the check on the text before converting it; its message reads "--flag: <this>".
+CLI::Validator Positive() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !(v > 0.0) || v > 1e9) return "must be a number > 0, got '" + text + "'";
+        return {};
+      },
+      "");
 }
 
-bool ParseArgs(int argc, char** argv, Options* o, std::string* error) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char** out) {
-      if (i + 1 >= argc) {
-        *error = a + " needs a value";
-        return false;
-      }
-      *out = argv[++i];
-      return true;
-    };
-    const char* v = nullptr;
-    if (a == "--lockstep") {
-      o->lockstep = true;
-    } else if (a == "--small-spring") {
-      o->small_spring = true;
-    } else if (a == "--control-stdin") {
-      o->control_stdin = true;
-    } else if (a == "--iface" || a == "--actuator-config" || a == "--sim-config" || a == "--can-config") {
-      if (!value(&v)) return false;
-      std::string& dst = a == "--iface" ? o->iface
-                         : a == "--actuator-config" ? o->actuator_config
-                         : a == "--sim-config" ? o->sim_config
-                                                : o->can_config;
-      dst = v;
-    } else if (a == "--tick-hz" || a == "--duration-s") {
-      if (!value(&v)) return false;
-      if (!ParsePositive(v, a == "--tick-hz" ? &o->tick_hz : &o->duration_s)) {
-        *error = a + " must be a number > 0, got '" + v + "'";
-        return false;
-      }
-    } else if (a == "-h" || a == "--help") {
-      std::fputs(kUsage, stdout);
-      std::exit(0);
-    } else {
-      *error = "unknown argument '" + a + "'";
-      return false;
-    }
+// The command line, described once: parsing and --help both come from here.
+void Describe(CLI::App& app, Options& o) {
+  app.name("vsa_can_drives");
+  app.description(
+      "vsa_can_drives: the simulated plant as three ODrive nodes (motor 1, motor 2, link encoder)\n"
+      "on a SocketCAN interface, speaking CAN Simple exactly as real drives would");
+  app.get_formatter()->column_width(25);
+  app.allow_extras();  // unknown options are reported with the allowed ones (see ParseArgs)
+  app.add_option("--iface", o.iface, "SocketCAN interface (vcan0, can0, ...) (required)")->type_name("NAME");
+  app.add_flag("--lockstep", o.lockstep,
+               "step the plant one control period per pair of torque commands\n"
+               "(default: real time, in ticks of one control period)");
+  app.add_option("--rate-hz", o.tick_hz, "real-time plant tick rate [Hz] (default: the actuator's control.rate_hz)")
+      ->type_name("HZ")
+      ->check(Positive());
+  app.add_option("--config", o.actuator_config, "the actuator config (default: host_tools/config/default_actuator.yaml)")
+      ->type_name("ACTUATOR.yaml");
+  app.add_option("--sim-config", o.sim_config, "the plant simulator's config (default: host_tools/config/sim_plant.yaml)")
+      ->type_name("SIM.yaml");
+  app.add_option("--can-config", o.can_config, "the CAN bus config (default: host_tools/config/can_bus.yaml)")
+      ->type_name("FILE");
+  app.add_flag("--small-spring", o.small_spring, "closed-form spring instead of the tabulated elastica (fast start-up)");
+  app.add_flag("--control-stdin", o.control_stdin,
+               "read test-control commands from stdin, answer on stdout\n"
+               "(silence|resume TARGET, error|fault TARGET BITS, repair TARGET,\n"
+               "stats, quit; EOF quits)");
+  app.add_option("--duration", o.duration_s, "exit after S seconds (default: run until SIGINT/SIGTERM)")
+      ->type_name("S")
+      ->check(Positive());
+  app.footer("Bad arguments exit with status 2, naming the option and what it allows.");
+}
+
+std::string OptionNames(const CLI::App& app) {
+  std::string names;
+  for (const CLI::Option* option : app.get_options()) names += (names.empty() ? "" : ", ") + option->get_name();
+  return names;
+}
+
+// 0: run; 1: --help was printed; 2: bad arguments, `error` says why.
+int ParseArgs(int argc, char** argv, Options* o, std::string* usage, std::string* error) {
+  CLI::App app;
+  Describe(app, *o);
+  *usage = app.help();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    return 1;
+  } catch (const CLI::ParseError& e) {
+    *error = e.what();
+    return 2;
+  }
+  if (!app.remaining().empty()) {
+    *error = "unknown option '" + app.remaining().front() + "' (allowed: " + OptionNames(app) + ")";
+    return 2;
   }
   if (o->iface.empty()) {
     *error = "--iface NAME is required";
-    return false;
+    return 2;
   }
-  return true;
+  return 0;
 }
 
 // The in-process plant, as the drives see it.
@@ -272,10 +279,16 @@ int Run(const Options& o) {
 
 int main(int argc, char** argv) {
   vsa::Options options;
+  std::string usage;
   std::string error;
-  if (!vsa::ParseArgs(argc, argv, &options, &error)) {
-    std::fprintf(stderr, "vsa_can_drives: %s\n%s", error.c_str(), vsa::kUsage);
-    return 2;
+  switch (vsa::ParseArgs(argc, argv, &options, &usage, &error)) {
+    case 0:
+      return vsa::Run(options);
+    case 1:
+      std::fputs(usage.c_str(), stdout);
+      return 0;
+    default:
+      std::fprintf(stderr, "vsa_can_drives: %s\n%s", error.c_str(), usage.c_str());
+      return 2;
   }
-  return vsa::Run(options);
 }

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   if (!parsed.ok) return Fail(parsed.error + "\n" + plant_server::ServerUsage());
   const plant_server::ServerArgs& args = parsed.args;
   if (args.help) {
-    std::fputs(plant_server::ServerUsage(), stdout);
+    std::fputs(plant_server::ServerUsage().c_str(), stdout);
     return 0;
   }
 

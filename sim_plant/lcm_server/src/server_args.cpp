@@ -1,111 +1,116 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "vsa/plant_server/server_args.h"
 
+#include <CLI/CLI.hpp>
+
 #include <cmath>
 #include <cstdlib>
-#include <string_view>
 
 namespace vsa::plant_server {
 namespace {
 
-bool ParseNumber(std::string_view text, double* value) {
-  const std::string copy(text);
-  char* end = nullptr;
-  const double v = std::strtod(copy.c_str(), &end);
-  if (copy.empty() || end != copy.c_str() + copy.size() || !std::isfinite(v)) return false;
-  *value = v;
-  return true;
+// CLI11 runs a check on the text before converting it; the message is "--flag: <what it says>".
+CLI::Validator Number(std::string allowed, bool (*ok)(double)) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(v) || !ok(v)) {
+          return "must be " + allowed + ", got '" + text + "'";
+        }
+        return {};
+      },
+      "");
+}
+
+bool Any(double) { return true; }
+bool AboveZero(double v) { return v > 0.0; }
+bool NotNegative(double v) { return v >= 0.0; }
+
+// The command line, described once: parsing and --help both come from here.
+void Describe(CLI::App& app, ServerArgs& a) {
+  app.name("vsa_sim_plant");
+  app.description("vsa_sim_plant: the simulated actuator on LCM (motor commands in, feedback out)");
+  app.get_formatter()->column_width(29);
+  app.allow_extras();  // unknown options are reported with the allowed ones (see ParseServerArgs)
+  app.add_option("--config", a.config_path, "the actuator config (required)")->type_name("ACTUATOR.yaml");
+  app.add_option("--sim-config", a.sim_config_path, "the plant simulator's config (required)")->type_name("SIM.yaml");
+  app.add_option_function<std::string>(
+         "--clock", [&a](const std::string& v) { a.clock = v == "lockstep" ? Clock::kLockstep : Clock::kRealtime; },
+         "lockstep: one control period per motor command, then feedback\n"
+         "(deterministic); realtime: paced to the wall clock (default)")
+      ->type_name("lockstep|realtime")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            return v == "lockstep" || v == "realtime" ? "" : "must be lockstep or realtime, got '" + v + "'";
+          },
+          ""));
+  app.add_option("--rate-hz", a.rate_hz, "control rate [Hz] (default: control.rate_hz of the actuator config)")
+      ->type_name("HZ")
+      ->check(Number("a number > 0", AboveZero));
+  app.add_option("--lcm-url", a.lcm_url,
+                 "LCM provider (default: udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152)")
+      ->type_name("URL");
+  app.add_option("--state-rate-hz", a.state_rate_hz,
+                 "true-state publication rate on VSA_PLANT_STATE [Hz] (default 100; 0: off)")
+      ->type_name("HZ")
+      ->check(Number("a number >= 0", NotNegative));
+  app.add_option_function<double>(
+         "--wall-angle", [&a](double v) {
+           a.set_wall_angle = true;
+           a.wall_angle_rad = v;
+         },
+         "put a wall at RAD [rad] (the sim config's wall, at this angle)")
+      ->type_name("RAD")
+      ->check(Number("a finite number (rad)", Any));
+  app.add_option_function<double>(
+         "--external-torque", [&a](double v) {
+           a.set_external_torque = true;
+           a.external_torque_Nm = v;
+         },
+         "a constant external torque on the link [N m]")
+      ->type_name("NM")
+      ->check(Number("a finite number (N m)", Any));
+  app.add_option("--duration", a.duration_s,
+                 "exit after S seconds of plant time (default: run until SIGINT/SIGTERM)")
+      ->type_name("S")
+      ->check(Number("a number > 0 (seconds)", AboveZero));
+  app.footer("Bad arguments exit with status 2, naming the option and what it allows.");
+}
+
+std::string OptionNames(const CLI::App& app) {
+  std::string names;
+  for (const CLI::Option* option : app.get_options()) names += (names.empty() ? "" : ", ") + option->get_name();
+  return names;
 }
 
 }  // namespace
 
-const char* ServerUsage() {
-  return "usage: vsa_sim_plant --config ACTUATOR.yaml --sim-config SIM.yaml [options]\n"
-         "  --clock lockstep|realtime  lockstep: one control period per motor command, then feedback\n"
-         "                             (deterministic); realtime: paced to the wall clock (default)\n"
-         "  --rate-hz HZ               control rate (default: control.rate_hz of the actuator config)\n"
-         "  --lcm-url URL              LCM provider (default: udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152)\n"
-         "  --state-rate-hz HZ         true-state publication rate on VSA_PLANT_STATE (default 100; 0: off)\n"
-         "  --wall-angle RAD           put a wall at RAD (the sim config's wall, at this angle)\n"
-         "  --external-torque NM       a constant external torque on the link\n"
-         "  --duration S               exit after S seconds of plant time (default: run until SIGINT/SIGTERM)\n"
-         "  --help                     this text\n";
+std::string ServerUsage() {
+  ServerArgs unused;
+  CLI::App app;
+  Describe(app, unused);
+  return app.help();
 }
 
 ServerArgsParse ParseServerArgs(int argc, const char* const* argv) {
   ServerArgsParse out;
   ServerArgs& a = out.args;
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view flag = argv[i];
-    if (flag == "--help" || flag == "-h") {
-      a.help = true;
-      out.ok = true;
-      return out;
-    }
-    if (flag != "--config" && flag != "--sim-config" && flag != "--lcm-url" && flag != "--clock" &&
-        flag != "--rate-hz" && flag != "--state-rate-hz" && flag != "--wall-angle" &&
-        flag != "--external-torque" && flag != "--duration") {
-      out.error = "unknown option '" + std::string(flag) +
-                  "' (allowed: --config, --sim-config, --clock, --rate-hz, --lcm-url, --state-rate-hz, "
-                  "--wall-angle, --external-torque, --duration, --help)";
-      return out;
-    }
-    if (i + 1 >= argc) {
-      out.error = std::string(flag) + ": needs a value";
-      return out;
-    }
-    const std::string_view value = argv[++i];
-    double number = 0.0;
-    const auto need_number = [&](const char* what) {
-      if (ParseNumber(value, &number)) return true;
-      out.error = std::string(flag) + ": must be " + what + ", got '" + std::string(value) + "'";
-      return false;
-    };
-    if (flag == "--config") {
-      a.config_path = value;
-    } else if (flag == "--sim-config") {
-      a.sim_config_path = value;
-    } else if (flag == "--lcm-url") {
-      a.lcm_url = value;
-    } else if (flag == "--clock") {
-      if (value == "lockstep") {
-        a.clock = Clock::kLockstep;
-      } else if (value == "realtime") {
-        a.clock = Clock::kRealtime;
-      } else {
-        out.error = "--clock: must be lockstep or realtime, got '" + std::string(value) + "'";
-        return out;
-      }
-    } else if (flag == "--rate-hz") {
-      if (!need_number("a number > 0")) return out;
-      if (!(number > 0.0)) {
-        out.error = "--rate-hz: must be a number > 0, got '" + std::string(value) + "'";
-        return out;
-      }
-      a.rate_hz = number;
-    } else if (flag == "--state-rate-hz") {
-      if (!need_number("a number >= 0") ) return out;
-      if (number < 0.0) {
-        out.error = "--state-rate-hz: must be a number >= 0, got '" + std::string(value) + "'";
-        return out;
-      }
-      a.state_rate_hz = number;
-    } else if (flag == "--duration") {
-      if (!need_number("a number > 0 (seconds)")) return out;
-      if (!(number > 0.0)) {
-        out.error = "--duration: must be a number > 0 (seconds), got '" + std::string(value) + "'";
-        return out;
-      }
-      a.duration_s = number;
-    } else if (flag == "--wall-angle") {
-      if (!need_number("a finite number (rad)")) return out;
-      a.set_wall_angle = true;
-      a.wall_angle_rad = number;
-    } else {  // --external-torque
-      if (!need_number("a finite number (N m)")) return out;
-      a.set_external_torque = true;
-      a.external_torque_Nm = number;
-    }
+  CLI::App app;
+  Describe(app, a);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    a.help = true;
+    out.ok = true;
+    return out;
+  } catch (const CLI::ParseError& e) {
+    out.error = e.what();
+    return out;
+  }
+  if (!app.remaining().empty()) {
+    out.error = "unknown option '" + app.remaining().front() + "' (allowed: " + OptionNames(app) + ")";
+    return out;
   }
   if (a.config_path.empty()) {
     out.error = "--config ACTUATOR.yaml is required (e.g. host_tools/config/default_actuator.yaml)";

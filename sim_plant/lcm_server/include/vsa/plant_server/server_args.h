@@ -33,7 +33,7 @@ struct ServerArgsParse {
 
 ServerArgsParse ParseServerArgs(int argc, const char* const* argv);
 /// The --help text.
-const char* ServerUsage();
+std::string ServerUsage();
 
 /// The sim config's environment with the command line's overrides applied; the plant checks it.
 /// False with `error` when the overrides contradict each other.
