@@ -62,6 +62,9 @@ float ParseFloat(const std::string& text, const std::string& name) {
   return static_cast<float>(v);
 }
 
+// Written by hand, not with nlohmann-json: the DBC test needs NaN and +-Infinity back as floats
+// (Python's json reads these tokens; a strict JSON writer makes them null). Every name in this
+// tool's JSON is one of its own identifiers, so nothing needs escaping.
 std::string FloatJson(float f) {
   if (std::isnan(f)) return "NaN";
   if (std::isinf(f)) return f > 0 ? "Infinity" : "-Infinity";
@@ -313,7 +316,8 @@ int main(int argc, char** argv) {
       "vsa_can_codec_tool: our CAN Simple codec on the command line. One request from the arguments,\n"
       "or one a line from stdin, each answered on one line (see the top of can_codec_tool.cpp):\n"
       "  encode MESSAGE NODE [Signal=value ...] | request MESSAGE NODE | decode III#HEXDATA\n"
-      "  | messages | tables | master-frames");
+      "  | messages | tables | master-frames",
+      "vsa_can_codec_tool");
   app.prefix_command();  // the request's words are the codec's, not options ("-1" is a bad NODE)
   try {
     app.parse(argc, argv);

@@ -62,7 +62,7 @@ void Describe(CLI::App& app, Options& o) {
   app.description(
       "vsa_can_drives: the simulated plant as three ODrive nodes (motor 1, motor 2, link encoder)\n"
       "on a SocketCAN interface, speaking CAN Simple exactly as real drives would");
-  app.get_formatter()->column_width(25);
+  app.get_formatter()->column_width(26);
   app.allow_extras();  // unknown options are reported with the allowed ones (see ParseArgs)
   app.add_option("--iface", o.iface, "SocketCAN interface (vcan0, can0, ...) (required)")->type_name("NAME");
   app.add_flag("--lockstep", o.lockstep,
