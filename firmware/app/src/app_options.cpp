@@ -48,6 +48,8 @@ void Describe(CLI::App& app, AppOptions& o) {
   app.description("vsa_firmware: the actuator's control loop (a fixed-rate read -> update -> write cycle)");
   app.get_formatter()->column_width(26);
   app.allow_extras();  // unknown options are reported with the allowed ones (see ParseAppOptions)
+  // An option given again overrides (callers append their own to defaults), as before CLI11.
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.add_option("--config", o.config_path, "the actuator config (required)")->type_name("ACTUATOR.yaml");
   app.add_option("--hal", o.hal, backends)->type_name("NAME");
   app.add_option("--lcm-url", o.lcm_url,

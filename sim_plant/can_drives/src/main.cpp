@@ -64,6 +64,8 @@ void Describe(CLI::App& app, Options& o) {
       "on a SocketCAN interface, speaking CAN Simple exactly as real drives would");
   app.get_formatter()->column_width(26);
   app.allow_extras();  // unknown options are reported with the allowed ones (see ParseArgs)
+  // An option given again overrides (callers append their own to defaults), as before CLI11.
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.add_option("--iface", o.iface, "SocketCAN interface (vcan0, can0, ...) (required)")->type_name("NAME");
   app.add_flag("--lockstep", o.lockstep,
                "step the plant one control period per pair of torque commands\n"

@@ -33,6 +33,8 @@ void Describe(CLI::App& app, ServerArgs& a) {
   app.description("vsa_sim_plant: the simulated actuator on LCM (motor commands in, feedback out)");
   app.get_formatter()->column_width(29);
   app.allow_extras();  // unknown options are reported with the allowed ones (see ParseServerArgs)
+  // An option given again overrides (callers append their own to defaults), as before CLI11.
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.add_option("--config", a.config_path, "the actuator config (required)")->type_name("ACTUATOR.yaml");
   app.add_option("--sim-config", a.sim_config_path, "the plant simulator's config (required)")->type_name("SIM.yaml");
   app.add_option_function<std::string>(
