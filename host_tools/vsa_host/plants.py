@@ -237,7 +237,7 @@ class CanDrives:
     def argv(self, config_path: Path, log_dir: Path) -> list[str]:
         o = self.options
         argv = [str(binary(DRIVES_BINARY)), "--iface", o.iface, "--control-stdin",
-                "--actuator-config", str(config_path), "--sim-config", str(self.sim_config_path(log_dir)),
+                "--config", str(config_path), "--sim-config", str(self.sim_config_path(log_dir)),
                 "--can-config", str(o.can_config)]
         if o.drives_lockstep:
             argv.append("--lockstep")
