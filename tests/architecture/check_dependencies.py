@@ -51,6 +51,11 @@ CORE_CODE_RULES = [  # (pattern, why): on code (comments stripped) of the portab
 ]
 
 
+# Tree-wide: argument parsing is CLI11's (one vocabulary, --help from the same description).
+ARGV_LOOP = re.compile(r"\bargv\[(?!0\])|\bi\s*<\s*argc\b")
+PROGRAM_FOLDERS = ("firmware", "hal", "sim_plant", "host_tools", "tests")
+
+
 def files_under(folders, suffixes):
     for folder in folders:
         for path in sorted((ROOT / folder).rglob("*")):
@@ -82,6 +87,11 @@ def main() -> int:
             for pattern, why in CORE_CODE_RULES:
                 if pattern.search(strip_comments(line)):
                     violations.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}: {why}")
+    for path in files_under(PROGRAM_FOLDERS, SOURCES):
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            if ARGV_LOOP.search(strip_comments(line)):
+                violations.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}: a hand-written argv loop "
+                                  "(parse arguments with CLI11)")
     for v in violations:
         print(v)
     print(f"check_dependencies: {len(violations)} violation(s)")
