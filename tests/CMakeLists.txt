@@ -10,6 +10,8 @@ add_subdirectory(firmware)
 add_subdirectory(hal)
 add_subdirectory(sim_plant)
 add_subdirectory(closed_loop)
+# The host half of the Cortex-M4F tier: the session generator (the images build with preset mcu-cortex-m4f).
+add_subdirectory(mcu)
 # The VM runner that gives the vcan tier a CAN-capable kernel where the host has none.
 add_test(NAME vm_selftest COMMAND ${PROJECT_SOURCE_DIR}/host_tools/vm/selftest)
 set_tests_properties(vm_selftest PROPERTIES LABELS vcan TIMEOUT 600)

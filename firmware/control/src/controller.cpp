@@ -64,7 +64,7 @@ MotorCommand Controller::Update(const Feedback& feedback, double dt_s) {
     status_.tau_ext_Nm = load_observer_.torque_Nm();
     MeterEnergy(period_s);  // the torque was applied for the whole period, however long
   }
-  status_.faults |= check.faults | (have_estimate_ ? LimitFaults() : 0u) | (config_ok_ ? 0u : kFaultConfig);
+  status_.faults |= check.faults | (have_estimate_ ? LimitFaults() : 0u) | (config_ok_ ? std::uint32_t{0} : std::uint32_t{kFaultConfig});
   if (status_.faults != 0 && status_.mode != Mode::kIdle) Enter(Mode::kIdle);
   RunWatchdog(period_s);
 

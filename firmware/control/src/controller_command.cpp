@@ -50,7 +50,7 @@ CommandReason Controller::Check(const ActuatorCommand& command, ActuatorCommand*
   const auto ahead = static_cast<std::int32_t>(command.sequence - last_sequence_);
   if (have_sequence_ && !status_.watchdog_tripped && ahead <= 0) return CommandReason::kStaleSequence;
   if (command.clear_faults) {
-    status_.faults = config_ok_ ? 0u : kFaultConfig;
+    status_.faults = config_ok_ ? std::uint32_t{0} : std::uint32_t{kFaultConfig};
     for (std::uint32_t& bits : status_.drive_error) bits = 0;
     monitor_.Restart();
   }

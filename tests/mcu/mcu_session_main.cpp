@@ -1,0 +1,261 @@
+// SPDX-License-Identifier: Apache-2.0
+// The Cortex-M4F target harness (qemu-system-arm -M mps2-an386, semihosting): the portable core as
+// the firmware runs it (the config, the generated spring table, the controller) replays a host
+// closed-loop session (session_data.h) and checks that its MotorCommand matches the host
+// controller's every cycle within 1e-9 relative. Prints the figures: instructions per
+// Controller::Update (median, max; SysTick under -icount shift=0), where they go (spring table
+// calls timed through a forwarding SpringModel, the LQR gain lookup, libm), the stack's high-water
+// mark and the heap used at initialisation. Exit status 0 only when every command matched.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+
+#include "session_data.h"
+#include "vsa/control/controller.h"
+#include "vsa/control/motor1_loop.h"
+#include "vsa/mcu/runtime.h"
+#include "vsa/spring/default_spring_table.h"
+#include "vsa/spring/spring_table.h"
+#include "vsa/spring/spring_table_check.h"
+
+namespace vsa {
+namespace {
+
+using namespace mcu_session;
+
+constexpr double kRelativeTolerance = 1e-9;
+constexpr int kMaxCycles = 8192;
+
+std::uint32_t g_milli_instr_per_tick = 40000;  // replaced by the calibration
+std::uint32_t g_read_overhead_ticks = 0;
+
+double Instructions(std::uint64_t ticks) {
+  return static_cast<double>(ticks) * static_cast<double>(g_milli_instr_per_tick) / 1000.0;
+}
+
+/// Forwards to the real table and adds up the time spent in each kind of call.
+class TimedSpring final : public SpringModel {
+ public:
+  explicit TimedSpring(const SpringModel& inner) : inner_(inner) {}
+  SpringState Evaluate(double delta_rad, double x_r_m) const override {
+    const std::uint32_t t0 = mcu::TickNow();
+    const SpringState s = inner_.Evaluate(delta_rad, x_r_m);
+    Add(&evaluate_, t0);
+    return s;
+  }
+  double DeltaMax(double x_r_m) const override {
+    const std::uint32_t t0 = mcu::TickNow();
+    const double d = inner_.DeltaMax(x_r_m);
+    Add(&delta_max_, t0);
+    return d;
+  }
+  SpringInverse InverseStiffness(double k, double delta_rad) const override {
+    const std::uint32_t t0 = mcu::TickNow();
+    const SpringInverse i = inner_.InverseStiffness(k, delta_rad);
+    Add(&inverse_, t0);
+    return i;
+  }
+  const char* Name() const override { return inner_.Name(); }
+
+  struct Tally {
+    std::uint64_t ticks = 0;
+    std::uint32_t calls = 0;
+  };
+  mutable Tally evaluate_, delta_max_, inverse_;
+
+ private:
+  static void Add(Tally* t, std::uint32_t t0) {
+    const std::uint32_t dt = mcu::TicksBetween(t0, mcu::TickNow());
+    t->ticks += dt > g_read_overhead_ticks ? dt - g_read_overhead_ticks : 0;
+    ++t->calls;
+  }
+  const SpringModel& inner_;
+};
+
+bool Close(double target, double host, double* rel) {
+  const double diff = std::fabs(target - host);
+  const double scale = std::max(std::fabs(target), std::fabs(host));
+  *rel = diff == 0.0 ? 0.0 : diff / std::max(scale, 1e-300);
+  return *rel <= kRelativeTolerance || diff <= 1e-300;
+}
+
+// Static storage: nothing of the session lives on the stack or the heap.
+std::uint32_t g_ticks[kMaxCycles];
+
+struct Replay {
+  double max_rel = 0.0;
+  int max_rel_cycle = -1;
+  int mismatches = 0;
+  int not_bitwise = 0;
+  int reason_mismatches = 0;
+};
+
+/// Runs the whole session on `dut`; records each Update's ticks when `ticks` is given.
+Replay RunSession(Controller& dut, std::uint32_t* ticks) {
+  Replay r;
+  int next_command = 0;
+  for (int i = 0; i < kCycleCount; ++i) {
+    while (next_command < kCommandCount && kCommands[next_command].cycle == i) {
+      const SessionCommand& c = kCommands[next_command++];
+      if (dut.Submit(c.command, c.now_us) != c.host_reason) ++r.reason_mismatches;
+    }
+    const std::uint32_t t0 = mcu::TickNow();
+    const MotorCommand cmd = dut.Update(kFeedback[i], kDt_s);
+    const std::uint32_t t1 = mcu::TickNow();
+    if (ticks != nullptr) {
+      const std::uint32_t dt = mcu::TicksBetween(t0, t1);
+      ticks[i] = dt > g_read_overhead_ticks ? dt - g_read_overhead_ticks : 0;
+    }
+    const HostCommand& host = kHostCommand[i];
+    double rel1 = 0.0, rel2 = 0.0;
+    const bool ok1 = Close(cmd.motor1_torque_Nm, host.motor1_torque_Nm, &rel1);
+    const bool ok2 = Close(cmd.motor2_torque_Nm, host.motor2_torque_Nm, &rel2);
+    if (!ok1 || !ok2 || cmd.enable != host.enable) {
+      if (r.mismatches < 5) {
+        std::printf("  cycle %d: target (%.17g, %.17g, %d) host (%.17g, %.17g, %d)\n", i, cmd.motor1_torque_Nm,
+                    cmd.motor2_torque_Nm, cmd.enable, host.motor1_torque_Nm, host.motor2_torque_Nm, host.enable);
+      }
+      ++r.mismatches;
+    }
+    if (cmd.motor1_torque_Nm != host.motor1_torque_Nm || cmd.motor2_torque_Nm != host.motor2_torque_Nm) {
+      ++r.not_bitwise;
+    }
+    const double rel = std::max(rel1, rel2);
+    if (rel > r.max_rel) {
+      r.max_rel = rel;
+      r.max_rel_cycle = i;
+    }
+  }
+  return r;
+}
+
+template <typename F>
+double MedianInstructions(F&& body, int repeats) {
+  static std::uint32_t samples[64];
+  const int n = std::min(repeats, 64);
+  for (int i = 0; i < n; ++i) {
+    const std::uint32_t t0 = mcu::TickNow();
+    body(i);
+    const std::uint32_t dt = mcu::TicksBetween(t0, mcu::TickNow());
+    samples[i] = dt > g_read_overhead_ticks ? dt - g_read_overhead_ticks : 0;
+  }
+  std::nth_element(samples, samples + n / 2, samples + n);
+  return Instructions(samples[n / 2]);
+}
+
+volatile double g_sink = 0.0;
+
+int Main() {
+  std::printf("vsa-mcu session: Cortex-M4F, %d cycles, %d operator commands (%s)\n", kCycleCount, kCommandCount,
+              kScript);
+  if (kCycleCount > kMaxCycles) {
+    std::printf("vsa-mcu session: FAIL: %d cycles, room for %d\n", kCycleCount, kMaxCycles);
+    return 1;
+  }
+
+  // Initialisation: everything the control path needs, then the heap is sealed.
+  ActuatorConfig config;
+  ConfigValues values{kConfigValues, kConfigValueCount};
+  config.Visit(values);
+  if (values.next != kConfigValueCount) {
+    std::printf("vsa-mcu session: FAIL: config has %d fields, the session %d\n", values.next, kConfigValueCount);
+    return 1;
+  }
+  static const SpringTableCheck check = CheckSpringTableMatches(DefaultSpringTableData(), config);
+  if (!check.ok) {
+    std::printf("vsa-mcu session: FAIL: %s\n", check.message);
+    return 1;
+  }
+  static const SpringTable table(DefaultSpringTableData());
+  static Controller dut(config, table);
+  static TimedSpring timed(table);
+  static Controller profiled(config, timed);
+  static Motor1Loop motor1(config);
+  if (!dut.config_ok()) {
+    std::printf("vsa-mcu session: FAIL: the controller refused the config\n");
+    return 1;
+  }
+  mcu::SealHeap();
+
+  mcu::StartTickCounter();
+  g_milli_instr_per_tick = mcu::CalibrateMilliInstructionsPerTick();
+  {
+    const std::uint32_t t0 = mcu::TickNow();
+    g_read_overhead_ticks = mcu::TicksBetween(t0, mcu::TickNow());
+  }
+  std::printf("  SysTick: %.3f instructions per tick (calibrated on a 2,000,000-instruction loop), "
+              "timer read %u ticks\n",
+              g_milli_instr_per_tick / 1000.0, static_cast<unsigned>(g_read_overhead_ticks));
+
+  // 1. The session, timed.
+  const Replay r = RunSession(dut, g_ticks);
+  std::uint64_t total = 0;
+  std::uint32_t max_ticks = 0;
+  int max_cycle = 0;
+  for (int i = 0; i < kCycleCount; ++i) {
+    total += g_ticks[i];
+    if (g_ticks[i] > max_ticks) {
+      max_ticks = g_ticks[i];
+      max_cycle = i;
+    }
+  }
+  std::uint32_t* const mid = g_ticks + kCycleCount / 2;
+  std::nth_element(g_ticks, mid, g_ticks + kCycleCount);
+  const double median = Instructions(*mid), maximum = Instructions(max_ticks);
+  const double mean = Instructions(total) / kCycleCount;
+
+  // 2. The same session through the timed spring: where the instructions go.
+  const Replay r2 = RunSession(profiled, nullptr);
+  const auto per_cycle = [](const TimedSpring::Tally& t) { return Instructions(t.ticks) / kCycleCount; };
+  const auto per_call = [](const TimedSpring::Tally& t) {
+    return t.calls == 0 ? 0.0 : Instructions(t.ticks) / t.calls;
+  };
+
+  // 3. Pieces on their own: the LQR gain lookup and motor 1's loop, libm's double functions.
+  const double gain_at = MedianInstructions(
+      [&](int i) { g_sink = motor1.schedule().At(50.0 + 20.0 * i)(0, 0); }, 64);
+  Motor1Input in;
+  in.k_Nm_per_rad = 300.0;
+  const double motor1_update = MedianInstructions(
+      [&](int i) {
+        in.q_m1_rad = 0.001 * i;
+        g_sink = motor1.Update(in, kDt_s);
+      },
+      64);
+  const double t_sin = MedianInstructions([](int i) { g_sink = std::sin(0.1 + 0.01 * i); }, 64);
+  const double t_exp = MedianInstructions([](int i) { g_sink = std::exp(-0.1 - 0.01 * i); }, 64);
+  const double t_log = MedianInstructions([](int i) { g_sink = std::log(1.1 + 0.01 * i); }, 64);
+  const double t_sqrt = MedianInstructions([](int i) { g_sink = std::sqrt(1.1 + 0.01 * i); }, 64);
+  volatile double a = 1.2345, b = 0.9876;
+  const double t_mul = MedianInstructions([&](int) { g_sink = a * b; }, 64);
+  const double t_div = MedianInstructions([&](int) { g_sink = a / b; }, 64);
+  const double t_add = MedianInstructions([&](int) { g_sink = a + b; }, 64);
+
+  const bool pass = r.mismatches == 0 && r.reason_mismatches == 0 && r2.mismatches == 0;
+  std::printf("  commands: %d cycles compared, %d outside 1e-9 relative, %d not bit for bit, max relative "
+              "difference %.3g (cycle %d), %d operator-command outcomes differ\n",
+              kCycleCount, r.mismatches, r.not_bitwise, r.max_rel, r.max_rel_cycle, r.reason_mismatches);
+  std::printf("  instructions per Controller::Update: median %.0f, max %.0f (cycle %d), mean %.0f; "
+              "at 168 MHz and 1 kHz (1 instruction/cycle): median %.1f %%, max %.1f %% of the core\n",
+              median, maximum, max_cycle, mean, median / 168000.0 * 100.0, maximum / 168000.0 * 100.0);
+  std::printf("  of which spring table (per Update, mean): Evaluate %.0f (%.1f calls x %.0f), DeltaMax %.0f "
+              "(%.1f x %.0f), InverseStiffness %.0f (%.2f x %.0f)\n",
+              per_cycle(timed.evaluate_), 1.0 * timed.evaluate_.calls / kCycleCount, per_call(timed.evaluate_),
+              per_cycle(timed.delta_max_), 1.0 * timed.delta_max_.calls / kCycleCount, per_call(timed.delta_max_),
+              per_cycle(timed.inverse_), 1.0 * timed.inverse_.calls / kCycleCount, per_call(timed.inverse_));
+  std::printf("  pieces (median instructions): GainSchedule::At %.0f, Motor1Loop::Update %.0f; double "
+              "add %.0f, mul %.0f, div %.0f, sqrt %.0f, sin %.0f, exp %.0f, log %.0f (incl. a load and store)\n",
+              gain_at, motor1_update, t_add, t_mul, t_div, t_sqrt, t_sin, t_exp, t_log);
+  std::printf("  memory: stack high-water %u of %u bytes, heap %u bytes (all at initialisation, then sealed)\n",
+              static_cast<unsigned>(mcu::StackHighWaterBytes()), static_cast<unsigned>(mcu::StackSizeBytes()),
+              static_cast<unsigned>(mcu::HeapBytesAtSeal()));
+  std::printf("vsa-mcu session: %s\n", pass ? "PASS" : "FAIL");
+  return pass ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace vsa
+
+int main() { return vsa::Main(); }
