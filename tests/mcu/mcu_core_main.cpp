@@ -24,8 +24,9 @@ int main() {
               dut.config_ok() ? "ok" : "refused");
   mcu::SealHeap();
   const MotorCommand command = dut.Update(Feedback{}, mcu_session::kDt_s);
-  std::printf("vsa-mcu core: one cycle at rest: enable %d, torques %g %g N*m; stack high-water %u bytes\n",
-              command.enable, command.motor1_torque_Nm, command.motor2_torque_Nm,
+  // (no %g: newlib-nano's printf has no floating point)
+  std::printf("vsa-mcu core: one cycle at rest: enable %d, zero torque %s; stack high-water %u bytes\n",
+              command.enable, command.motor1_torque_Nm == 0.0 && command.motor2_torque_Nm == 0.0 ? "yes" : "no",
               static_cast<unsigned>(mcu::StackHighWaterBytes()));
   return check.ok && dut.config_ok() ? 0 : 1;
 }

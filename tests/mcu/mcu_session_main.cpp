@@ -35,6 +35,46 @@ double Instructions(std::uint64_t ticks) {
   return static_cast<double>(ticks) * static_cast<double>(g_milli_instr_per_tick) / 1000.0;
 }
 
+// newlib-nano's printf has no floating point, and newlib's dtoa would allocate (after the heap is
+// sealed that is fatal, by design): numbers are printed through these instead.
+struct Text {
+  char s[32];
+};
+/// Rounded to an integer.
+Text Int(double v) {
+  Text t;
+  std::snprintf(t.s, sizeof t.s, "%ld", std::lround(v));
+  return t;
+}
+/// One decimal.
+Text Fixed1(double v) {
+  Text t;
+  const long tenths = std::lround(v * 10.0);
+  std::snprintf(t.s, sizeof t.s, "%s%ld.%ld", tenths < 0 ? "-" : "", std::labs(tenths) / 10, std::labs(tenths) % 10);
+  return t;
+}
+/// Three significant digits, scientific ("1.23e-12"; "0" for zero).
+Text Sci(double v) {
+  Text t;
+  if (v == 0.0 || !std::isfinite(v)) {
+    std::snprintf(t.s, sizeof t.s, "%s", v == 0.0 ? "0" : "nan/inf");
+    return t;
+  }
+  int e = static_cast<int>(std::floor(std::log10(std::fabs(v))));
+  long m = std::lround(std::fabs(v) / std::pow(10.0, e) * 100.0);
+  if (m >= 1000) {
+    m /= 10;
+    ++e;
+  }
+  std::snprintf(t.s, sizeof t.s, "%s%ld.%02lde%d", v < 0 ? "-" : "", m / 100, m % 100, e);
+  return t;
+}
+std::uint64_t Bits(double v) {
+  std::uint64_t b;
+  __builtin_memcpy(&b, &v, sizeof b);
+  return b;
+}
+
 /// Forwards to the real table and adds up the time spent in each kind of call.
 class TimedSpring final : public SpringModel {
  public:
@@ -114,8 +154,11 @@ Replay RunSession(Controller& dut, std::uint32_t* ticks) {
     const bool ok2 = Close(cmd.motor2_torque_Nm, host.motor2_torque_Nm, &rel2);
     if (!ok1 || !ok2 || cmd.enable != host.enable) {
       if (r.mismatches < 5) {
-        std::printf("  cycle %d: target (%.17g, %.17g, %d) host (%.17g, %.17g, %d)\n", i, cmd.motor1_torque_Nm,
-                    cmd.motor2_torque_Nm, cmd.enable, host.motor1_torque_Nm, host.motor2_torque_Nm, host.enable);
+        std::printf("  cycle %d: target bits (%016llx, %016llx, %d) host (%016llx, %016llx, %d)\n", i,
+                    static_cast<unsigned long long>(Bits(cmd.motor1_torque_Nm)),
+                    static_cast<unsigned long long>(Bits(cmd.motor2_torque_Nm)), cmd.enable,
+                    static_cast<unsigned long long>(Bits(host.motor1_torque_Nm)),
+                    static_cast<unsigned long long>(Bits(host.motor2_torque_Nm)), host.enable);
       }
       ++r.mismatches;
     }
@@ -146,6 +189,7 @@ double MedianInstructions(F&& body, int repeats) {
 }
 
 volatile double g_sink = 0.0;
+
 
 int Main() {
   std::printf("vsa-mcu session: Cortex-M4F, %d cycles, %d operator commands (%s)\n", kCycleCount, kCommandCount,
@@ -185,9 +229,10 @@ int Main() {
     const std::uint32_t t0 = mcu::TickNow();
     g_read_overhead_ticks = mcu::TicksBetween(t0, mcu::TickNow());
   }
-  std::printf("  SysTick: %.3f instructions per tick (calibrated on a 2,000,000-instruction loop), "
+  std::printf("  SysTick: %u.%03u instructions per tick (calibrated on a 2,000,000-instruction loop), "
               "timer read %u ticks\n",
-              g_milli_instr_per_tick / 1000.0, static_cast<unsigned>(g_read_overhead_ticks));
+              static_cast<unsigned>(g_milli_instr_per_tick / 1000), static_cast<unsigned>(g_milli_instr_per_tick % 1000),
+              static_cast<unsigned>(g_read_overhead_ticks));
 
   // 1. The session, timed.
   const Replay r = RunSession(dut, g_ticks);
@@ -235,19 +280,23 @@ int Main() {
 
   const bool pass = r.mismatches == 0 && r.reason_mismatches == 0 && r2.mismatches == 0;
   std::printf("  commands: %d cycles compared, %d outside 1e-9 relative, %d not bit for bit, max relative "
-              "difference %.3g (cycle %d), %d operator-command outcomes differ\n",
-              kCycleCount, r.mismatches, r.not_bitwise, r.max_rel, r.max_rel_cycle, r.reason_mismatches);
-  std::printf("  instructions per Controller::Update: median %.0f, max %.0f (cycle %d), mean %.0f; "
-              "at 168 MHz and 1 kHz (1 instruction/cycle): median %.1f %%, max %.1f %% of the core\n",
-              median, maximum, max_cycle, mean, median / 168000.0 * 100.0, maximum / 168000.0 * 100.0);
-  std::printf("  of which spring table (per Update, mean): Evaluate %.0f (%.1f calls x %.0f), DeltaMax %.0f "
-              "(%.1f x %.0f), InverseStiffness %.0f (%.2f x %.0f)\n",
-              per_cycle(timed.evaluate_), 1.0 * timed.evaluate_.calls / kCycleCount, per_call(timed.evaluate_),
-              per_cycle(timed.delta_max_), 1.0 * timed.delta_max_.calls / kCycleCount, per_call(timed.delta_max_),
-              per_cycle(timed.inverse_), 1.0 * timed.inverse_.calls / kCycleCount, per_call(timed.inverse_));
-  std::printf("  pieces (median instructions): GainSchedule::At %.0f, Motor1Loop::Update %.0f; double "
-              "add %.0f, mul %.0f, div %.0f, sqrt %.0f, sin %.0f, exp %.0f, log %.0f (incl. a load and store)\n",
-              gain_at, motor1_update, t_add, t_mul, t_div, t_sqrt, t_sin, t_exp, t_log);
+              "difference %s (cycle %d), %d operator-command outcomes differ\n",
+              kCycleCount, r.mismatches, r.not_bitwise, Sci(r.max_rel).s, r.max_rel_cycle, r.reason_mismatches);
+  std::printf("  instructions per Controller::Update: median %s, max %s (cycle %d), mean %s; "
+              "at 168 MHz and 1 kHz (1 instruction/cycle): median %s %%, max %s %% of the core\n",
+              Int(median).s, Int(maximum).s, max_cycle, Int(mean).s, Fixed1(median / 168000.0 * 100.0).s,
+              Fixed1(maximum / 168000.0 * 100.0).s);
+  std::printf("  of which spring table (per Update, mean): Evaluate %s (%s calls x %s), DeltaMax %s "
+              "(%s x %s), InverseStiffness %s (%s x %s)\n",
+              Int(per_cycle(timed.evaluate_)).s, Fixed1(1.0 * timed.evaluate_.calls / kCycleCount).s,
+              Int(per_call(timed.evaluate_)).s, Int(per_cycle(timed.delta_max_)).s,
+              Fixed1(1.0 * timed.delta_max_.calls / kCycleCount).s, Int(per_call(timed.delta_max_)).s,
+              Int(per_cycle(timed.inverse_)).s, Fixed1(1.0 * timed.inverse_.calls / kCycleCount).s,
+              Int(per_call(timed.inverse_)).s);
+  std::printf("  pieces (median instructions): GainSchedule::At %s, Motor1Loop::Update %s; double "
+              "add %s, mul %s, div %s, sqrt %s, sin %s, exp %s, log %s (each with a load and a store)\n",
+              Int(gain_at).s, Int(motor1_update).s, Int(t_add).s, Int(t_mul).s, Int(t_div).s, Int(t_sqrt).s,
+              Int(t_sin).s, Int(t_exp).s, Int(t_log).s);
   std::printf("  memory: stack high-water %u of %u bytes, heap %u bytes (all at initialisation, then sealed)\n",
               static_cast<unsigned>(mcu::StackHighWaterBytes()), static_cast<unsigned>(mcu::StackSizeBytes()),
               static_cast<unsigned>(mcu::HeapBytesAtSeal()));

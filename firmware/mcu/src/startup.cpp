@@ -19,9 +19,11 @@ void __libc_init_array(void);
 // main itself may not be named in C++ (ISO forbids using it): call it by its symbol.
 int AppMain(void) asm("main");
 
-// -nostartfiles drops crti/crtn; __libc_init_array still calls these.
+// -nostartfiles drops crti/crtn and crtbegin; __libc_init_array still calls _init and _fini, and
+// the destructors of function-local statics are registered against __dso_handle.
 void _init(void) {}
 void _fini(void) {}
+void* __dso_handle = nullptr;
 
 [[noreturn]] void ResetInC(void);
 void Reset_Handler(void);  // naked: its asm never returns
