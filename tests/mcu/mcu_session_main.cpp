@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "float_spring_probe.h"
 #include "session_data.h"
 #include "vsa/control/controller.h"
 #include "vsa/control/motor1_loop.h"
@@ -269,14 +270,61 @@ int Main() {
         g_sink = motor1.Update(in, kDt_s);
       },
       64);
-  const double t_sin = MedianInstructions([](int i) { g_sink = std::sin(0.1 + 0.01 * i); }, 64);
-  const double t_exp = MedianInstructions([](int i) { g_sink = std::exp(-0.1 - 0.01 * i); }, 64);
-  const double t_log = MedianInstructions([](int i) { g_sink = std::log(1.1 + 0.01 * i); }, 64);
-  const double t_sqrt = MedianInstructions([](int i) { g_sink = std::sqrt(1.1 + 0.01 * i); }, 64);
-  volatile double a = 1.2345, b = 0.9876;
-  const double t_mul = MedianInstructions([&](int) { g_sink = a * b; }, 64);
-  const double t_div = MedianInstructions([&](int) { g_sink = a / b; }, 64);
-  const double t_add = MedianInstructions([&](int) { g_sink = a + b; }, 64);
+    // Single operations, 16 a sample (a tick is 40 instructions), inputs through volatiles.
+  volatile double a = 1.2345, b = 0.9876, s = 0.25;
+  const auto per_op = [](auto&& op) { return MedianInstructions([&](int) { for (int k = 0; k < 16; ++k) op(); }, 32) / 16.0; };
+  const double t_add = per_op([&] { g_sink = a + b; });
+  const double t_mul = per_op([&] { g_sink = a * b; });
+  const double t_div = per_op([&] { g_sink = a / b; });
+  const double t_sqrt = per_op([&] { g_sink = std::sqrt(a); });
+  const double t_sin = per_op([&] { g_sink = std::sin(a); });
+  const double t_asin = per_op([&] { g_sink = std::asin(s); });
+  const double t_exp = per_op([&] { g_sink = std::exp(-b); });
+  const double t_log = per_op([&] { g_sink = std::log(a); });
+  volatile float af = 1.2345f, bf = 0.9876f;
+  volatile float sink_f = 0.0f;
+  const double t_fmul = per_op([&] { sink_f = af * bf; });
+  const double t_fdiv = per_op([&] { sink_f = af / bf; });
+
+  // 4. The remedy, measured: the spring lookup in float against the double table, on the session's
+  // own (delta, x_r) and on a 64 x 64 grid over the whole envelope.
+  static FloatSpringProbe probe;
+  const bool probe_ok = probe.Load(DefaultSpringTableData());
+  double err_T = 0.0, err_k = 0.0, err_tau_d = 0.0;
+  std::uint64_t ticks_double = 0, ticks_float = 0;
+  int compared = 0, validity_differs = 0;
+  const double lead = config.ball_screw.lead_m_per_rev, home = config.ball_screw.home_offset_m;
+  const double x_min = config.spring.x_r_min_m, x_max = config.spring.x_r_max_m;
+  const double T_floor = 1e-3 * table.Evaluate(0.999 * table.DeltaMax(x_min), x_min).tau_Nm;
+  const auto compare = [&](double delta, double x_r) {
+    std::uint32_t t0 = mcu::TickNow();
+    const SpringState d = table.Evaluate(delta, x_r);
+    ticks_double += mcu::TicksBetween(t0, mcu::TickNow());
+    t0 = mcu::TickNow();
+    const FloatSpring f = probe.Evaluate(static_cast<float>(delta), static_cast<float>(x_r));
+    ticks_float += mcu::TicksBetween(t0, mcu::TickNow());
+    if (d.valid != f.valid) ++validity_differs;
+    if (!d.valid || !f.valid) return;
+    ++compared;
+    const auto rel = [](double approx, double exact, double floor) {
+      return std::fabs(approx - exact) / std::max(std::fabs(exact), floor);
+    };
+    if (std::fabs(d.tau_Nm) > T_floor) err_T = std::max(err_T, rel(f.tau_Nm, d.tau_Nm, T_floor));
+    err_k = std::max(err_k, rel(f.k_Nm_per_rad, d.k_Nm_per_rad, 1e-300));
+    if (std::fabs(d.tau_d_Nm) > 1e-6) err_tau_d = std::max(err_tau_d, rel(f.tau_d_Nm, d.tau_d_Nm, 1e-6));
+  };
+  int calls = 0;
+  if (probe_ok) {
+    for (int i = 0; i < kCycleCount; ++i, ++calls) {
+      const Feedback& f = kFeedback[i];
+      compare(f.link.position_rad - f.motor1.position_rad, lead * (0.5 / 3.14159265358979323846) * f.motor2.position_rad + home);
+    }
+    for (int i = 0; i < 64; ++i) {
+      const double x_r = x_min + (x_max - x_min) * i / 63.0;
+      const double dmax = table.DeltaMax(x_r);
+      for (int j = 0; j < 64; ++j, ++calls) compare(dmax * (-0.999 + 1.998 * j / 63.0), x_r);
+    }
+  }
 
   const bool pass = r.mismatches == 0 && r.reason_mismatches == 0 && r2.mismatches == 0;
   std::printf("  commands: %d cycles compared, %d outside 1e-9 relative, %d not bit for bit, max relative "
@@ -297,6 +345,17 @@ int Main() {
               "add %s, mul %s, div %s, sqrt %s, sin %s, exp %s, log %s (each with a load and a store)\n",
               Int(gain_at).s, Int(motor1_update).s, Int(t_add).s, Int(t_mul).s, Int(t_div).s, Int(t_sqrt).s,
               Int(t_sin).s, Int(t_exp).s, Int(t_log).s);
+  std::printf("  more pieces: double asin %s (Evaluate computes phi; the controller never uses it); float mul %s, "
+              "div %s (the FPU)\n", Int(t_asin).s, Fixed1(t_fmul).s, Fixed1(t_fdiv).s);
+  if (probe_ok) {
+    std::printf("  float spring lookup vs the double table (%d points: the session's and a 64 x 64 grid; %d "
+                "compared, validity differs at %d): %s instructions a call against %s; max relative error "
+                "T %s (|T| > 0.1 %% of max), k %s, tau_d %s\n",
+                calls, compared, validity_differs, Int(Instructions(ticks_float) / calls).s,
+                Int(Instructions(ticks_double) / calls).s, Sci(err_T).s, Sci(err_k).s, Sci(err_tau_d).s);
+  } else {
+    std::printf("  float spring lookup: table larger than the probe's arrays, not measured\n");
+  }
   std::printf("  memory: stack high-water %u of %u bytes, heap %u bytes (all at initialisation, then sealed)\n",
               static_cast<unsigned>(mcu::StackHighWaterBytes()), static_cast<unsigned>(mcu::StackSizeBytes()),
               static_cast<unsigned>(mcu::HeapBytesAtSeal()));
