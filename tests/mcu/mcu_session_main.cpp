@@ -130,6 +130,7 @@ struct Replay {
   int max_rel_cycle = -1;
   int mismatches = 0;
   int not_bitwise = 0;
+  int first_not_bitwise = -1;
   int reason_mismatches = 0;
 };
 
@@ -164,7 +165,7 @@ Replay RunSession(Controller& dut, std::uint32_t* ticks) {
       ++r.mismatches;
     }
     if (cmd.motor1_torque_Nm != host.motor1_torque_Nm || cmd.motor2_torque_Nm != host.motor2_torque_Nm) {
-      ++r.not_bitwise;
+      if (r.not_bitwise++ == 0) r.first_not_bitwise = i;
     }
     const double rel = std::max(rel1, rel2);
     if (rel > r.max_rel) {
@@ -326,10 +327,25 @@ int Main() {
     }
   }
 
+  // 5. libm here against the host's, bit for bit, on the same arguments: what "not bit for bit" comes from.
+  int libm_differs[kLibmFunctionCount] = {};
+  double libm_max_rel[kLibmFunctionCount] = {};
+  for (int i = 0; i < kLibmSampleCount; ++i) {
+    double v[kLibmFunctionCount];
+    EvaluateLibm(kLibm[i].x, v);
+    for (int j = 0; j < kLibmFunctionCount; ++j) {
+      if (v[j] != kLibm[i].values[j]) {
+        ++libm_differs[j];
+        libm_max_rel[j] = std::max(libm_max_rel[j], std::fabs(v[j] - kLibm[i].values[j]) / std::fabs(kLibm[i].values[j]));
+      }
+    }
+  }
+
   const bool pass = r.mismatches == 0 && r.reason_mismatches == 0 && r2.mismatches == 0;
-  std::printf("  commands: %d cycles compared, %d outside 1e-9 relative, %d not bit for bit, max relative "
-              "difference %s (cycle %d), %d operator-command outcomes differ\n",
-              kCycleCount, r.mismatches, r.not_bitwise, Sci(r.max_rel).s, r.max_rel_cycle, r.reason_mismatches);
+  std::printf("  commands: %d cycles compared, %d outside 1e-9 relative, %d not bit for bit (the first at cycle %d), "
+              "max relative difference %s (cycle %d), %d operator-command outcomes differ\n",
+              kCycleCount, r.mismatches, r.not_bitwise, r.first_not_bitwise, Sci(r.max_rel).s, r.max_rel_cycle,
+              r.reason_mismatches);
   std::printf("  instructions per Controller::Update: median %s, max %s (cycle %d), mean %s; "
               "at 168 MHz and 1 kHz (1 instruction/cycle): median %s %%, max %s %% of the core\n",
               Int(median).s, Int(maximum).s, max_cycle, Int(mean).s, Fixed1(median / 168000.0 * 100.0).s,
@@ -347,6 +363,12 @@ int Main() {
               Int(t_sin).s, Int(t_exp).s, Int(t_log).s);
   std::printf("  more pieces: double asin %s (Evaluate computes phi; the controller never uses it); float mul %s, "
               "div %s (the FPU)\n", Int(t_asin).s, Fixed1(t_fmul).s, Fixed1(t_fdiv).s);
+  std::printf("  libm, target vs host on %d arguments, results not bit for bit (max relative difference):",
+              kLibmSampleCount);
+  for (int j = 0; j < kLibmFunctionCount; ++j) {
+    std::printf(" %s %d (%s)%s", kLibmFunctionNames[j], libm_differs[j], Sci(libm_max_rel[j]).s,
+                j + 1 < kLibmFunctionCount ? "," : "\n");
+  }
   if (probe_ok) {
     std::printf("  float spring lookup vs the double table (%d points: the session's and a 64 x 64 grid; %d "
                 "compared, validity differs at %d): %s instructions a call against %s; max relative error "

@@ -152,6 +152,17 @@ int WriteSession(const char* path, const Session& s) {
                  a.stiffness_Nm_per_rad, a.torque_Nm, a.sweep_k_min_Nm_per_rad, a.sweep_k_max_Nm_per_rad,
                  a.sweep_period_s, a.clear_faults ? "true" : "false", static_cast<unsigned>(c.host_reason));
   }
+  std::fprintf(out, "};\n\nconst int kLibmSampleCount = 512;\nconst LibmSample kLibm[] = {\n");
+  std::uint64_t state = 0x9e3779b97f4a7c15ull;  // a fixed LCG: the same arguments every run
+  for (int i = 0; i < 512; ++i) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    const double x = 0.01 + 9.99 * static_cast<double>(state >> 11) / 9007199254740992.0;
+    double v[mcu_session::kLibmFunctionCount];
+    mcu_session::EvaluateLibm(x, v);
+    std::fprintf(out, "  {%a, {", x);
+    for (double value : v) std::fprintf(out, "%a, ", value);
+    std::fprintf(out, "}},\n");
+  }
   std::fprintf(out, "};\n");
   return Close(out);
 }
