@@ -15,7 +15,11 @@
 #include "float_spring_probe.h"
 #include "session_data.h"
 #include "vsa/control/controller.h"
+#include "vsa/control/link_load_observer.h"
 #include "vsa/control/motor1_loop.h"
+#include "vsa/control/roller_servo.h"
+#include "vsa/control/roller_target.h"
+#include "vsa/control/setpoint_shaper.h"
 #include "vsa/mcu/runtime.h"
 #include "vsa/spring/default_spring_table.h"
 #include "vsa/spring/spring_table.h"
@@ -124,6 +128,8 @@ bool Close(double target, double host, double* rel) {
 
 // Static storage: nothing of the session lives on the stack or the heap.
 std::uint32_t g_ticks[kMaxCycles];
+std::uint8_t g_mode[kMaxCycles];  // the mode after each Update
+std::uint32_t g_mode_ticks[kMaxCycles];
 
 struct Replay {
   double max_rel = 0.0;
@@ -149,6 +155,7 @@ Replay RunSession(Controller& dut, std::uint32_t* ticks) {
     if (ticks != nullptr) {
       const std::uint32_t dt = mcu::TicksBetween(t0, t1);
       ticks[i] = dt > g_read_overhead_ticks ? dt - g_read_overhead_ticks : 0;
+      g_mode[i] = static_cast<std::uint8_t>(dut.status().mode);
     }
     const HostCommand& host = kHostCommand[i];
     double rel1 = 0.0, rel2 = 0.0;
@@ -248,10 +255,26 @@ int Main() {
       max_cycle = i;
     }
   }
+  for (int i = 0; i < kCycleCount; ++i) g_mode_ticks[i] = g_ticks[i];
   std::uint32_t* const mid = g_ticks + kCycleCount / 2;
   std::nth_element(g_ticks, mid, g_ticks + kCycleCount);
   const double median = Instructions(*mid), maximum = Instructions(max_ticks);
   const double mean = Instructions(total) / kCycleCount;
+  // Median and max per mode, from the copy taken before nth_element reordered g_ticks.
+  double mode_median[kModeCount] = {}, mode_max[kModeCount] = {};
+  int mode_cycles[kModeCount] = {};
+  static std::uint32_t by_mode[kMaxCycles];
+  for (int m = 0; m < kModeCount; ++m) {
+    int n = 0;
+    for (int i = 0; i < kCycleCount; ++i) {
+      if (g_mode[i] == m) by_mode[n++] = g_mode_ticks[i];
+    }
+    mode_cycles[m] = n;
+    if (n == 0) continue;
+    std::nth_element(by_mode, by_mode + n / 2, by_mode + n);
+    mode_median[m] = Instructions(by_mode[n / 2]);
+    mode_max[m] = Instructions(*std::max_element(by_mode, by_mode + n));
+  }
 
   // 2. The same session through the timed spring: where the instructions go.
   const Replay r2 = RunSession(profiled, nullptr);
@@ -271,7 +294,29 @@ int Main() {
         g_sink = motor1.Update(in, kDt_s);
       },
       64);
-    // Single operations, 16 a sample (a tick is 40 instructions), inputs through volatiles.
+    static LinkLoadObserver observer(config.link.inertia_kgm2, config.link.damping_Nms_per_rad,
+                                   config.control.link_load_observer_hz);
+  const double t_observer = MedianInstructions([&](int i) { observer.Update(0.1 * i, 0.01, kDt_s); }, 64);
+  static RollerServo servo(config);
+  servo.Reset(0.0);
+  const double t_servo = MedianInstructions([&](int i) { g_sink = servo.Update(1.0 + 0.01 * i, 0.0, 0.0, 0.001, kDt_s); }, 64);
+  static RollerTarget roller_target(config.control.roller_delta_filter_hz, config.control.roller_target_deadband_m);
+  roller_target.Reset(0.0, 0.03);
+  const double t_roller_target = MedianInstructions(
+      [&](int i) {
+        g_sink = roller_target.FilterDeflection(0.001 * i, kDt_s);
+        g_sink = roller_target.Update(0.03 + 1e-4 * i, false, kDt_s);
+      },
+      64);
+  static SetpointShaper shaper;
+  shaper.Reset(0.0);
+  ShaperLimits limits;
+  limits.speed = config.control.equilibrium_speed_rad_per_s;
+  limits.accel = config.control.equilibrium_accel_rad_per_s2;
+  limits.smoothing_rad_per_s = config.control.equilibrium_smoothing_rad_per_s;
+  const double t_shaper = MedianInstructions([&](int) { shaper.Step(0.3, kDt_s, limits); }, 64);
+
+  // Single operations, 16 a sample (a tick is 40 instructions), inputs through volatiles.
   volatile double a = 1.2345, b = 0.9876, s = 0.25;
   const auto per_op = [](auto&& op) { return MedianInstructions([&](int) { for (int k = 0; k < 16; ++k) op(); }, 32) / 16.0; };
   const double t_add = per_op([&] { g_sink = a + b; });
@@ -286,6 +331,10 @@ int Main() {
   volatile float sink_f = 0.0f;
   const double t_fmul = per_op([&] { sink_f = af * bf; });
   const double t_fdiv = per_op([&] { sink_f = af / bf; });
+  const double t_fexp = per_op([&] { sink_f = std::exp(-bf); });
+  const double t_flog = per_op([&] { sink_f = std::log(af); });
+  const double t_fsin = per_op([&] { sink_f = std::sin(af); });
+  const double t_fpow = per_op([&] { sink_f = std::pow(af, bf); });
 
   // 4. The remedy, measured: the spring lookup in float against the double table, on the session's
   // own (delta, x_r) and on a 64 x 64 grid over the whole envelope.
@@ -350,6 +399,14 @@ int Main() {
               "at 168 MHz and 1 kHz (1 instruction/cycle): median %s %%, max %s %% of the core\n",
               Int(median).s, Int(maximum).s, max_cycle, Int(mean).s, Fixed1(median / 168000.0 * 100.0).s,
               Fixed1(maximum / 168000.0 * 100.0).s);
+  std::printf("  per mode (median / max instructions, cycles):");
+  for (int m = 0; m < kModeCount; ++m) {
+    if (mode_cycles[m] > 0) {
+      std::printf(" %s %s / %s (%d)", ModeName(static_cast<Mode>(m)), Int(mode_median[m]).s, Int(mode_max[m]).s,
+                  mode_cycles[m]);
+    }
+  }
+  std::printf("\n");
   std::printf("  of which spring table (per Update, mean): Evaluate %s (%s calls x %s), DeltaMax %s "
               "(%s x %s), InverseStiffness %s (%s x %s)\n",
               Int(per_cycle(timed.evaluate_)).s, Fixed1(1.0 * timed.evaluate_.calls / kCycleCount).s,
@@ -361,8 +418,13 @@ int Main() {
               "add %s, mul %s, div %s, sqrt %s, sin %s, exp %s, log %s (each with a load and a store)\n",
               Int(gain_at).s, Int(motor1_update).s, Int(t_add).s, Int(t_mul).s, Int(t_div).s, Int(t_sqrt).s,
               Int(t_sin).s, Int(t_exp).s, Int(t_log).s);
-  std::printf("  more pieces: double asin %s (Evaluate computes phi; the controller never uses it); float mul %s, "
-              "div %s (the FPU)\n", Int(t_asin).s, Fixed1(t_fmul).s, Fixed1(t_fdiv).s);
+  std::printf("  more pieces: LinkLoadObserver::Update %s, RollerServo::Update %s, RollerTarget filter + update %s, "
+              "SetpointShaper::Step %s\n",
+              Int(t_observer).s, Int(t_servo).s, Int(t_roller_target).s, Int(t_shaper).s);
+  std::printf("  double asin %s (Evaluate computes phi; the controller never uses it); float (the FPU): mul %s, "
+              "div %s, exp %s, log %s, sin %s, pow %s\n",
+              Int(t_asin).s, Fixed1(t_fmul).s, Fixed1(t_fdiv).s, Int(t_fexp).s, Int(t_flog).s, Int(t_fsin).s,
+              Int(t_fpow).s);
   std::printf("  libm, target vs host on %d arguments, results not bit for bit (max relative difference):",
               kLibmSampleCount);
   for (int j = 0; j < kLibmFunctionCount; ++j) {
