@@ -4,8 +4,10 @@
 // closed-loop session (session_data.h) and checks that its MotorCommand matches the host
 // controller's every cycle within 1e-9 relative. Prints the figures: instructions per
 // Controller::Update (median, max; SysTick under -icount shift=0), where they go (spring table
-// calls timed through a forwarding SpringModel, the LQR gain lookup, libm), the stack's high-water
-// mark and the heap used at initialisation. Exit status 0 only when every command matched.
+// calls timed through a forwarding SpringModel, the control components and libm timed alone), per
+// mode; libm here against the host's, bit for bit; the float spring lookup against the double table
+// (float_spring_probe.h); the stack's high-water mark and the heap used at initialisation.
+// Exit status 0 only when every command (and every command outcome) matched.
 
 #include <algorithm>
 #include <cmath>
