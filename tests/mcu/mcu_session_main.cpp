@@ -245,8 +245,11 @@ int Main() {
               static_cast<unsigned>(g_milli_instr_per_tick / 1000), static_cast<unsigned>(g_milli_instr_per_tick % 1000),
               static_cast<unsigned>(g_read_overhead_ticks));
 
-  // 1. The session, timed.
+  // 1. The session, timed; the stack painted afresh, to see what the control cycle alone needs.
+  const std::size_t init_stack = mcu::StackHighWaterBytes();
+  mcu::RepaintStack();
   const Replay r = RunSession(dut, g_ticks);
+  const std::size_t cycle_stack = mcu::StackHighWaterBytes();
   std::uint64_t total = 0;
   std::uint32_t max_ticks = 0;
   int max_cycle = 0;
@@ -442,9 +445,10 @@ int Main() {
   } else {
     std::printf("  float spring lookup: table larger than the probe's arrays, not measured\n");
   }
-  std::printf("  memory: stack high-water %u of %u bytes, heap %u bytes (all at initialisation, then sealed)\n",
-              static_cast<unsigned>(mcu::StackHighWaterBytes()), static_cast<unsigned>(mcu::StackSizeBytes()),
-              static_cast<unsigned>(mcu::HeapBytesAtSeal()));
+  std::printf("  memory: stack high-water (of %u bytes) %u in initialisation, %u in the session's cycles "
+              "(the replay loop, Submit, Update); heap %u bytes (all at initialisation, then sealed)\n",
+              static_cast<unsigned>(mcu::StackSizeBytes()), static_cast<unsigned>(init_stack),
+              static_cast<unsigned>(cycle_stack), static_cast<unsigned>(mcu::HeapBytesAtSeal()));
   std::printf("vsa-mcu session: %s\n", pass ? "PASS" : "FAIL");
   return pass ? 0 : 1;
 }

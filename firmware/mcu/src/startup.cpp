@@ -77,6 +77,12 @@ std::size_t StackHighWaterBytes() {
                                   reinterpret_cast<const char*>(p));
 }
 
+void RepaintStack() {
+  std::uint32_t* sp;
+  asm volatile("mov %0, sp" : "=r"(sp));
+  for (volatile std::uint32_t* p = &__stack_bottom; p < sp - 64;) *p++ = kStackPaint;
+}
+
 std::size_t StackSizeBytes() {
   return static_cast<std::size_t>(reinterpret_cast<const char*>(&__stack_top) -
                                   reinterpret_cast<const char*>(&__stack_bottom));

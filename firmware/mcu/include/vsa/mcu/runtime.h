@@ -21,6 +21,9 @@ inline constexpr int kHeapAfterInitExitCode = 3;
 /// for the first word no longer holding the paint.
 std::size_t StackHighWaterBytes();
 std::size_t StackSizeBytes();
+/// Paints the stack again below the caller's frame, so that StackHighWaterBytes measures from here
+/// on (e.g. the control cycle alone, without initialisation). Call it from a shallow frame.
+void RepaintStack();
 
 /// SysTick as a free-running 24-bit down-counter on the processor clock. Under QEMU with
 /// `-icount shift=0` the virtual clock advances 1 ns per instruction, so one tick is
