@@ -8,7 +8,8 @@ add_library(vsa::mcu_runtime ALIAS vsa_mcu_runtime)
 target_include_directories(vsa_mcu_runtime PUBLIC include)
 target_link_libraries(vsa_mcu_runtime PRIVATE vsa::core_flags vsa::warnings)
 set(VSA_MCU_LINKER_SCRIPT "${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld" CACHE INTERNAL "")
-target_link_options(vsa_mcu_runtime INTERFACE -nostartfiles "-T${VSA_MCU_LINKER_SCRIPT}")
+# --wrap=_malloc_r: heap_guard.cpp sees every allocation newlib makes.
+target_link_options(vsa_mcu_runtime INTERFACE -nostartfiles "-T${VSA_MCU_LINKER_SCRIPT}" -Wl,--wrap=_malloc_r)
 
 # vsa_add_mcu_image(NAME SOURCES ... LIBS ...): NAME.elf with the runtime, a map file, and its
 # text / data / bss printed after each link (arm-none-eabi-size).

@@ -46,7 +46,7 @@ function(vsa_add_qemu_test name image exit_status output)
 endfunction()
 vsa_add_qemu_test(mcu_session vsa_mcu_session 0 "vsa-mcu session: PASS")
 vsa_add_qemu_test(mcu_core vsa_mcu_core 0 "vsa-mcu core: table check ok, config ok")
-vsa_add_qemu_test(mcu_heap_guard vsa_mcu_heap_guard 3 "heap used after initialisation")
+vsa_add_qemu_test(mcu_heap_guard vsa_mcu_heap_guard 3 "heap used after initialisation \\(malloc after SealHeap\\)")
 
 add_test(NAME mcu_sizes
          COMMAND ${CMAKE_COMMAND} "-DSIZE=${CMAKE_SIZE}"

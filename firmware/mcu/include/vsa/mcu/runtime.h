@@ -9,8 +9,8 @@
 
 namespace vsa::mcu {
 
-/// Ends initialisation: from now on the heap cannot grow. A later malloc (or new) that needs more
-/// heap prints "vsa-mcu: heap used after initialisation" through semihosting and exits with
+/// Ends initialisation: from now on any allocation (malloc, calloc, realloc, new, stdio's) and any
+/// heap growth prints "vsa-mcu: heap used after initialisation" through semihosting and exits with
 /// kHeapAfterInitExitCode. Call it once every object the program needs exists.
 void SealHeap();
 /// Bytes the heap grew by before SealHeap (0 if nothing allocated).
