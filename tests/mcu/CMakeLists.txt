@@ -7,9 +7,10 @@
 #     vsa_mcu_core        the core alone (the footprint)
 #     vsa_mcu_heap_guard  a malloc after initialisation must fail loudly
 if(NOT VSA_TARGET_MCU)
+  find_package(CLI11 CONFIG REQUIRED)
   add_executable(vsa_mcu_session_gen session_gen.cpp)
   target_link_libraries(vsa_mcu_session_gen PRIVATE vsa::control vsa::spring_table_data vsa::plant
-                        vsa::plant_hal_link vsa::config_yaml vsa::warnings)
+                        vsa::plant_hal_link vsa::config_yaml CLI11::CLI11 vsa::warnings)
   return()
 endif()
 
@@ -22,7 +23,8 @@ set(_gen "${CMAKE_CURRENT_BINARY_DIR}/generated")
 add_custom_command(
   OUTPUT "${_gen}/session_config.cpp" "${_gen}/session_data.cpp"
   COMMAND ${CMAKE_COMMAND} -E make_directory "${_gen}"
-  COMMAND "${VSA_MCU_SESSION_GEN}" "${VSA_ACTUATOR_CONFIG}" "${_gen}/session_config.cpp" "${_gen}/session_data.cpp"
+  COMMAND "${VSA_MCU_SESSION_GEN}" --config "${VSA_ACTUATOR_CONFIG}" --out-config "${_gen}/session_config.cpp"
+          --out-session "${_gen}/session_data.cpp"
   DEPENDS "${VSA_ACTUATOR_CONFIG}" "${VSA_MCU_SESSION_GEN}"
   COMMENT "Running the host closed-loop session for the Cortex-M4F harness"
   VERBATIM)

@@ -5,6 +5,8 @@
 // arrays (session_data.h) for the Cortex-M4F harness to replay. Doubles are written as hex floats:
 // the target reads exactly the bits the host's controller saw.
 
+#include <CLI/CLI.hpp>
+
 #include <cinttypes>
 #include <cstdio>
 #include <memory>
@@ -168,11 +170,19 @@ int WriteSession(const char* path, const Session& s) {
 }
 
 int Main(int argc, char** argv) {
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: vsa_mcu_session_gen CONFIG.yaml OUT_CONFIG.cpp OUT_SESSION.cpp\n");
-    return 2;
+  std::string config_path, out_config, out_session;
+  CLI::App cli("vsa_mcu_session_gen: runs a host closed-loop session (controller + plant) and writes it as C++ "
+               "for the Cortex-M4F harness (tests/mcu)");
+  cli.add_option("--config", config_path, "actuator config (YAML)")->required();
+  cli.add_option("--out-config", out_config, "C++ source to write: the config as an aggregate")->required();
+  cli.add_option("--out-session", out_session, "C++ source to write: feedback, commands and outputs per cycle")
+      ->required();
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return cli.exit(e);
   }
-  const ConfigLoad load = LoadActuatorConfig(argv[1]);
+  const ConfigLoad load = LoadActuatorConfig(config_path);
   if (!load.ok) {
     std::fprintf(stderr, "vsa_mcu_session_gen: %s\n", load.error.c_str());
     return 1;
@@ -225,7 +235,7 @@ int Main(int argc, char** argv) {
   std::fprintf(stderr, "vsa_mcu_session_gen: %zu cycles, %zu commands, final mode %s, faults 0x%x\n",
                s.feedback_log_.size(), s.commands_.size(), ModeName(s.status().mode),
                static_cast<unsigned>(s.status().faults));
-  return WriteConfig(argv[2], load.config) != 0 || WriteSession(argv[3], s) != 0 ? 1 : 0;
+  return WriteConfig(out_config.c_str(), load.config) != 0 || WriteSession(out_session.c_str(), s) != 0 ? 1 : 0;
 }
 
 }  // namespace
