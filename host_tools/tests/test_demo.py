@@ -79,3 +79,24 @@ def test_demo_refuses_bad_arguments_with_the_allowed_range():
     done = run_tool("demo", "--wall-angle", "5", "--no-netns")
     assert done.returncode == 2
     assert "--wall-angle 5.0: allowed 0.2 .. 1.5 rad" in done.stderr
+
+
+# Wall-clock measurements of the loop: the only part of the summary a lockstep run does not fix.
+WALL_CLOCK_KEYS = ("compute_max_ms", "read_p99_ms", "lateness_max_ms")
+
+
+def _physics(summary: dict) -> dict:
+    loop = {k: v for k, v in summary["loop"].items() if k not in WALL_CLOCK_KEYS}
+    return {**summary, "loop": loop}
+
+
+def test_two_lockstep_demos_give_identical_summaries(demo, tmp_path):
+    # The script is keyed to the firmware's cycle (vsa_firmware --replay of the written script), so
+    # a second run takes every command at the same cycle and the plant's seeded noise repeats.
+    _, first = demo
+    done = run_tool("demo", "--short", "--no-plots", "--out", str(tmp_path))
+    assert done.returncode == 0, done.stdout + done.stderr
+    a = json.loads((first / "summary.json").read_text())
+    b = json.loads((tmp_path / "summary.json").read_text())
+    assert _physics(a) == _physics(b)
+    assert a["commands"]["sent"] > 50 and a["loop"]["cycles"] > 6000  # a whole --short session (6.3 s)

@@ -21,13 +21,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import attach, metrics, netns
+from . import attach, metrics, netns, script
 from .paths import DEFAULT_CONFIG, ROOT
 from .progress import SimProgress
 from .session import SIM_CONFIG, CommandResult, Session, SessionError, SessionOptions
 from .telemetry import Columns, fault_names, window
 
 DEFAULT_OUT = ROOT / "out" / "demo"
+SCRIPT_START_S = 0.05        # the first command's firmware time (the loop has read its first feedback)
 STIFFNESS_TOLERANCE = 0.05   # "reached": within 5 % of the stiffness step (vsa_host.metrics)
 SETTLED_TAIL = 0.3           # averages over the last 30 % of a phase
 REALTIME_FEEDBACK_TIMEOUT_S = 0.1  # measured here: worst wake-up lateness 21-30 ms (PLATFORM.md)
@@ -100,11 +101,22 @@ class Summary:
     failures: list = field(default_factory=list)
 
 
-def run_script(session: Session, params: DemoParams, progress: SimProgress | None = None) -> list[PhaseRun]:
-    """Runs the phases in order; each starts when the firmware took its command."""
-    runs: list[PhaseRun] = []
+def script_steps(params: DemoParams) -> tuple[list[script.Step], float]:
+    """The phases as a script keyed to the firmware's cycle, and its end [s of firmware time]."""
+    steps, t = [], SCRIPT_START_S
     for phase in params.phases():
-        result = session.command(phase.mode, **phase.fields)
+        steps.append(script.Step(t, phase.mode, phase.fields, phase.name))
+        t += phase.duration_s
+    return steps, t
+
+
+def run_script(session: Session, params: DemoParams, progress: SimProgress | None = None) -> list[PhaseRun]:
+    """Follows the scripted phases (session.options.script, from script_steps) as the firmware
+    takes them at their cycles; each phase runs from its command's cycle to the next one's."""
+    runs: list[PhaseRun] = []
+    phases = params.phases()
+    for i, phase in enumerate(phases):
+        result = session.wait_script(i, progress=progress.phase(phase.label, phase.duration_s) if progress else None)
         run = PhaseRun(phase, result, session.time_of(result))
         if result.refused:
             faults = ", ".join(fault_names(session.latest.faults)) if session.latest is not None else ""
@@ -116,8 +128,7 @@ def run_script(session: Session, params: DemoParams, progress: SimProgress | Non
                         + "; the default lockstep clock is deterministic")
             raise SessionError(f"phase {phase.name}: the firmware refused {phase.mode} {phase.fields}: "
                                f"{result.reason_name}" + (f" (latched faults: {faults}{hint})" if faults else ""))
-        session.wait(phase.duration_s, progress=progress.phase(phase.label, phase.duration_s) if progress else None)
-        run.t_to_s = session.elapsed_s
+        run.t_to_s = run.t_from_s + phase.duration_s  # to the next step's cycle: the script's, not this host's
         runs.append(run)
     return runs
 
@@ -208,10 +219,10 @@ def summarize(tel: Columns, state: Columns, runs: list[PhaseRun], session: Sessi
             "mean_electrical_W": float(np.mean(w["motor2_electrical_W"])),
         }
 
-    sent = [c for c in session.commands]
+    heartbeats = session.heartbeats + session.script_heartbeats
     s.commands = {
-        "sent": len(sent), "heartbeats": session.heartbeats,
-        "refused": sum(c.refused for c in sent if c.sequence),
+        "sent": len(session.commands) + session.script_heartbeats, "heartbeats": heartbeats,
+        "refused": int(tel["commands_refused"][-1]),
         "clamped": {r.phase.name: r.result.reason_name for r in runs if r.result.clamped},
     }
     s.loop = {
@@ -349,7 +360,10 @@ def session_options(args: argparse.Namespace, params: DemoParams, private: bool)
         REALTIME_FEEDBACK_TIMEOUT_S if args.realtime else None)
     if timeout is not None:
         overrides["control.feedback_timeout_s"] = timeout
-    return SessionOptions(clock="realtime" if args.realtime else "lockstep", config=args.config,
+    steps, end_s = script_steps(params)
+    # Keyed to cycles (script), with its heartbeats: the config's own command watchdog holds.
+    return SessionOptions(clock="realtime" if args.realtime else "lockstep", config=args.config, script=steps,
+                          script_end_s=end_s, lockstep_watchdog_s=None,
                           sim_config=args.sim_config, config_overrides=overrides, wall_angle_rad=params.wall_angle_rad,
                           telemetry_rate_hz=args.telemetry_rate_hz, state_rate_hz=args.telemetry_rate_hz,
                           private_netns=private, log_dir=args.out / "logs", record=args.record,
@@ -381,7 +395,12 @@ def main(argv: list[str] | None = None) -> int:
                 runs = run_script(session, params, progress)
             if not args.keep_running:
                 session.stop()  # a lockstep pair left alone would simulate on while the plots are drawn
-            tel, state = session.telemetry(), session.plant_state()
+            # To the script's end: what the firmware did after it (the session stops on the host's
+            # time) is not part of the run.
+            end = runs[-1].t_to_s + 1e-9
+            tel, state = window(session.telemetry(), 0.0, end), session.plant_state()
+            if len(state.get("t_s", ())):
+                state = window(state, 0.0, end)
             summary = summarize(tel, state, runs, session, params)
             print(format_summary(summary))
             write_outputs(args, tel, state, runs, summary)

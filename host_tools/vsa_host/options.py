@@ -44,6 +44,11 @@ class SessionOptions:
     # busy 2-core machine may keep this process waiting. None: the config's.
     lockstep_watchdog_s: float | None = 5.0
     firmware_binary: Path | None = None  # another vsa_firmware than the build's (None: the build's)
+    # A script keyed to the firmware's cycle (vsa_host.script.Step list): the firmware takes each
+    # step at its cycle (--replay), so a lockstep run is deterministic; heartbeats are in it too.
+    script: list | None = None
+    script_end_s: float = 0.0            # firmware time the script runs to (heartbeats until then)
+    replay: Path | None = None           # a recorded LCM log to replay instead (vsa_firmware --replay)
     plant_args: list[str] = field(default_factory=list)
     firmware_args: list[str] = field(default_factory=list)
 
@@ -57,6 +62,14 @@ class SessionOptions:
             raise ValueError(f"state_rate_hz {self.state_rate_hz}: must be >= 0")
         if self.heartbeat_s < 0:
             raise ValueError(f"heartbeat_s {self.heartbeat_s}: must be >= 0")
+        if self.script is not None and self.replay is not None:
+            raise ValueError("script and replay: give one (both are what the firmware replays)")
+        if self.script is not None:
+            from . import script
+
+            script.check(self.script, self.script_end_s)
+        if self.replay is not None and not Path(self.replay).is_file():
+            raise ValueError(f"replay {self.replay}: no such file")
         for name in ("config", "sim_config"):
             path = Path(getattr(self, name))
             if not path.is_file():

@@ -54,6 +54,8 @@ class Session:
         self._tmp = None
         self._config_copy: Path | None = None
         self._last_check = 0.0
+        self.script_results: list[CommandResult] = []  # a script's steps, answered by their events
+        self.script_heartbeats = 0
         self.clock = self.plant.clock(self.config_path)
         self.telemetry_rate_hz = self.plant.telemetry_rate_hz(self.config_path)
 
@@ -112,13 +114,39 @@ class Session:
                 "--lcm-url", o.lcm_url, "--telemetry-rate-hz", f"{self.telemetry_rate_hz:g}"]
         if o.clock == "lockstep":
             argv.append("--lockstep")
+        if self.replay_path is not None:
+            argv += ["--replay", str(self.replay_path)]
         return argv + list(o.firmware_args)
+
+    @property
+    def replay_path(self) -> Path | None:
+        """What the firmware replays: the options' log, or the script written as one."""
+        o = self.options
+        if o.replay is not None:
+            return Path(o.replay)
+        return self.log_dir / "script.lcmlog" if o.script is not None else None
+
+    def _write_script(self) -> None:
+        # The script's commands are answered like sent ones: their events fill in the results.
+        import yaml
+
+        from . import script
+
+        o = self.options
+        rate_hz = float(yaml.safe_load(self.config_path.read_text())["control"]["rate_hz"])
+        self.script_results, self.script_heartbeats = script.write(
+            self.replay_path, o.script, o.script_end_s, rate_hz, o.heartbeat_s)
+        self.link.commands.extend(self.script_results)
 
     def start(self) -> None:
         """Starts the logger (if asked), the plant and the firmware; returns at the first telemetry."""
         o = self.options
-        self.link = LcmLink(self.plant.open_lcm(), self.plant.channels, self.clock, o.heartbeat_s,
+        scripted = o.script is not None or o.replay is not None
+        # Scripted: the heartbeats are in the script, keyed to cycles like its commands.
+        self.link = LcmLink(self.plant.open_lcm(), self.plant.channels, self.clock, 0.0 if scripted else o.heartbeat_s,
                             self.plant.pump_batch)
+        if o.script is not None:
+            self._write_script()
         if o.record is not None:
             Path(o.record).parent.mkdir(parents=True, exist_ok=True)
             self.supervisor.start("lcm-logger", record.logger_argv(Path(o.record), o.lcm_url, o.record_channels),
@@ -228,6 +256,18 @@ class Session:
             if progress is not None:
                 progress(self.now_s - start)
         return until is None or bool(until(self.latest))
+
+    def wait_script(self, step: int, progress: Callable[[float], None] | None = None) -> CommandResult:
+        """Handles messages until the firmware has run the script's step `step` to the next step's
+        time (or the script's end), and returns the step's answer (bounded in wall time)."""
+        o = self.options
+        steps = o.script or []
+        until_s = steps[step + 1].t_s if step + 1 < len(steps) else o.script_end_s
+        result = self.script_results[step]
+        self.wait(until_s - self.now_s, progress=progress)
+        self.wait_wall(lambda: result.sequence in self.link.results, 5.0,
+                       f"the firmware's answer to script step {step} ({steps[step].label or result.mode})")
+        return self.link.results[result.sequence]
 
     def wait_wall(self, condition: Callable[[], bool], timeout_s: float, what: str, stall_ok: bool = False) -> None:
         """Handles messages (heartbeats keep going) until condition() holds; SessionError naming

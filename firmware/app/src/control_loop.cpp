@@ -38,6 +38,14 @@ void ControlLoop::RunCycle(double dt_s, std::uint64_t now_us) {
 
 void ControlLoop::SubmitCommands(std::uint64_t now_us) {
   submitted_count_ = 0;
+  if (schedule_ != nullptr) {
+    const std::uint64_t cycle = controller_.status().cycle + 1;  // the Update about to run
+    while (submitted_count_ < submitted_.size() && schedule_next_ < schedule_->size() &&
+           (*schedule_)[schedule_next_].cycle <= cycle) {
+      const ActuatorCommand& scheduled = (*schedule_)[schedule_next_++].command;
+      submitted_[submitted_count_++] = {scheduled, controller_.Submit(scheduled, now_us)};
+    }
+  }
   ActuatorCommand command;
   while (submitted_count_ < submitted_.size() && queues_.commands.TryPop(&command)) {
     submitted_[submitted_count_++] = {command, controller_.Submit(command, now_us)};

@@ -93,6 +93,16 @@ int main(int argc, char** argv) {
   loop_options.max_cycles = options.cycles;
   loop_options.duration_s = options.duration_s;
   app::ControlLoop loop(*hal, controller, *queues, loop_options);
+  lcm_bridge::CommandLogLoad replay;
+  if (!options.replay.empty()) {
+    replay = lcm_bridge::LoadCommandLog(options.replay);
+    if (!replay.ok) return Fail("--replay: " + replay.error);
+    loop.SetSchedule(&replay.commands);
+    std::fprintf(stderr, "vsa_firmware: replaying %zu commands from %s (cycles %llu..%llu; %zu never taken, %zu undecodable)\n",
+                 replay.commands.size(), options.replay.c_str(),
+                 static_cast<unsigned long long>(replay.commands.front().cycle),
+                 static_cast<unsigned long long>(replay.commands.back().cycle), replay.unmatched, replay.undecodable);
+  }
   app::CommandReceiver receiver(url, *queues);
   app::TelemetryPublisher publisher(url, *queues);
 

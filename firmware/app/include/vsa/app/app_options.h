@@ -21,6 +21,7 @@ struct AppOptions {
   double start_timeout_s = 5.0;     ///< --start-timeout S: the longest wait for the HAL to come up
   std::string iface;                ///< --iface NAME (--hal can)
   std::string can_config;           ///< --can-config FILE (--hal can)
+  std::string replay;               ///< --replay LOG: operator commands keyed to their cycles
   bool help = false;                ///< --help
 };
 

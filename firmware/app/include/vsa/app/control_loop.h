@@ -5,10 +5,12 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "vsa/app/app_queues.h"
 #include "vsa/control/controller.h"
 #include "vsa/hal/hal.h"
+#include "vsa/app/lcm/command_log.h"
 #include "vsa/app/lcm/telemetry.h"
 
 namespace vsa::app {
@@ -32,6 +34,11 @@ class ControlLoop {
   /// One cycle: hal.Read -> commands -> controller.Update(feedback, dt) -> hal.Write -> snapshot.
   /// `dt_s` is the measured period, `now_us` the firmware's clock.
   void RunCycle(double dt_s, std::uint64_t now_us);
+
+  /// Commands to submit at given cycles (a replay, --replay), besides those from the queue:
+  /// each before the Update that makes the controller's cycle equal its `cycle` (at once if that
+  /// is past). Borrowed, sorted by cycle; set before Run().
+  void SetSchedule(const std::vector<lcm_bridge::ScheduledCommand>* schedule) { schedule_ = schedule; }
 
   /// Cycles until `stop`, or the options' cycle or time limit. Returns the cycles run.
   std::uint64_t Run(const std::atomic<bool>& stop);
@@ -63,6 +70,8 @@ class ControlLoop {
   };
   std::array<Submitted, decltype(AppQueues::commands)::capacity()> submitted_{};
   std::size_t submitted_count_ = 0;
+  const std::vector<lcm_bridge::ScheduledCommand>* schedule_ = nullptr;
+  std::size_t schedule_next_ = 0;
   std::uint64_t events_dropped_ = 0;
 };
 

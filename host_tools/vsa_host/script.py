@@ -1,0 +1,96 @@
+# SPDX-License-Identifier: Apache-2.0
+"""A scripted session keyed to the firmware's control cycle, so that a lockstep run is deterministic.
+
+    steps = [script.Step(0.1, "position", {"equilibrium_rad": 0.0, "stiffness_Nm_per_rad": 30.0}),
+             script.Step(1.1, "position", {"equilibrium_rad": 0.35, "stiffness_Nm_per_rad": 30.0})]
+    with Session(SessionOptions(script=steps, script_end_s=2.0)) as s:
+        s.wait_script_end()
+
+Each step is taken at a firmware time (t_s from the firmware's start: cycle round(t_s * rate) + 1),
+and the last one is repeated every heartbeat_s as an operator's heartbeat would be. The script is
+written as the recording of the session it describes: each command on VSA_COMMAND and, on
+VSA_EVENTS, a command event naming the cycle that takes it, the form `vsa_firmware --replay LOG`
+reads (a log recorded with `vsa record` replays the same way). A script sent on the wall clock
+instead lands wherever the host happens to be; keyed to cycles, two runs give the same telemetry.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import lcm_util, telemetry
+from .lcm_link import CommandResult, SequenceCounter
+
+
+@dataclass
+class Step:
+    """One command of a script: taken at firmware time t_s [s]."""
+
+    t_s: float
+    mode: str
+    fields: dict = field(default_factory=dict)
+    label: str = ""
+
+
+def cycle_of(t_s: float, rate_hz: float) -> int:
+    """The control cycle whose Update first sees a command taken at firmware time t_s."""
+    return int(round(t_s * rate_hz)) + 1
+
+
+def check(steps: list[Step], end_s: float) -> None:
+    """ValueError naming the step that is out of order or past the end."""
+    last = -1.0
+    for i, step in enumerate(steps):
+        if not step.t_s >= 0:
+            raise ValueError(f"script step {i} ({step.label or step.mode}): t_s {step.t_s}: must be >= 0")
+        if step.t_s < last:
+            raise ValueError(f"script step {i} ({step.label or step.mode}): t_s {step.t_s:g} s comes before "
+                             f"the previous step's {last:g} s: steps are in time order")
+        if step.t_s > end_s:
+            raise ValueError(f"script step {i} ({step.label or step.mode}): t_s {step.t_s:g} s is past the "
+                             f"script's end {end_s:g} s")
+        telemetry.mode_value(step.mode)  # a ValueError names an unknown mode
+        last = step.t_s
+
+
+def write(path: Path, steps: list[Step], end_s: float, rate_hz: float, heartbeat_s: float = 0.1,
+          sequences: SequenceCounter | None = None) -> tuple[list[CommandResult], int]:
+    """Writes the script as an LCM log at `path`; returns each step's CommandResult (to be
+    answered by the firmware's events) and the number of heartbeats written."""
+    import lcm
+
+    check(steps, end_s)
+    sequences = sequences or SequenceCounter()
+    t = lcm_util.types()
+    log = lcm.EventLog(str(path), "w", overwrite=True)
+    results: list[CommandResult] = []
+    heartbeats = 0
+    try:
+        def put(at_s: float, step: Step) -> CommandResult:
+            seq = sequences.next()
+            mode = telemetry.mode_value(step.mode)
+            msg = lcm_util.command(seq, mode, **step.fields)
+            msg.utime = int(round(at_s * 1e6))
+            cycle = cycle_of(at_s, rate_hz)
+            ev = t.event_t()
+            ev.utime = msg.utime
+            ev.cycle = cycle
+            ev.kind = t.event_t.KIND_COMMAND
+            ev.command_sequence = seq
+            ev.command_mode = mode
+            log.write_event(msg.utime, lcm_util.COMMAND, msg.encode())
+            log.write_event(msg.utime, lcm_util.EVENTS, ev.encode())
+            return CommandResult(seq, telemetry.mode_name(mode), dict(step.fields))
+
+        for i, step in enumerate(steps):
+            results.append(put(step.t_s, step))
+            until_s = steps[i + 1].t_s if i + 1 < len(steps) else end_s
+            if heartbeat_s > 0:
+                n = 1
+                while step.t_s + n * heartbeat_s < until_s - 0.5 / rate_hz:
+                    put(step.t_s + n * heartbeat_s, step)
+                    heartbeats += 1
+                    n += 1
+    finally:
+        log.close()
+    return results, heartbeats
