@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import attach, metrics, netns, script
+from . import attach, lcm_util, metrics, netns, script
 from .paths import DEFAULT_CONFIG, ROOT
 from .progress import SimProgress
 from .session import SIM_CONFIG, CommandResult, Session, SessionError, SessionOptions
@@ -395,6 +395,10 @@ def main(argv: list[str] | None = None) -> int:
                 runs = run_script(session, params, progress)
             if not args.keep_running:
                 session.stop()  # a lockstep pair left alone would simulate on while the plots are drawn
+                if args.record is not None:
+                    from . import record
+
+                    record.merge_into(args.record, session.replay_path, (lcm_util.COMMAND,))  # vsa replay LOG
             # To the script's end: what the firmware did after it (the session stops on the host's
             # time) is not part of the run.
             end = runs[-1].t_to_s + 1e-9

@@ -22,14 +22,15 @@ from urllib.parse import parse_qs, urlparse
 from . import netns
 from .paths import BUILD
 
-# The same names as hal/sim/include/vsa/lcm_bridge/channels.h.
+# The same names as firmware/app/lcm/include/vsa/app/lcm/channels.h (operator link) and
+# hal/sim/include/vsa/hal/sim/plant_wire.h (plant link).
 MOTOR_COMMAND = "VSA_MOTOR_COMMAND"
 PLANT_FEEDBACK = "VSA_PLANT_FEEDBACK"
 PLANT_STATE = "VSA_PLANT_STATE"
 COMMAND = "VSA_COMMAND"
 TELEMETRY = "VSA_TELEMETRY"
 EVENTS = "VSA_EVENTS"
-DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152"  # as channels.h
+DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152"  # as vsa/lcmtypes/default_url.h
 
 # Channel -> message type name in vsa_lcm.
 CHANNEL_TYPES = {

@@ -133,3 +133,31 @@ def main(argv: list[str] | None = None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+def merge_into(log_path: Path, extra: Path, channels: tuple[str, ...] | None = None) -> int:
+    """Adds the events of the LCM log `extra` (those on `channels`, or all) to `log_path`
+    (rewritten in timestamp order; the added ones first on a tie); returns how many were added.
+    A scripted session's commands never cross the bus (the firmware reads them, --replay): merged
+    into its recording (which has the firmware's own events), they make it replayable like any other."""
+    import lcm
+
+    def read(path: Path) -> list:
+        log = lcm.EventLog(str(path), "r")
+        try:
+            return [(e.timestamp, e.channel, bytes(e.data)) for e in log]
+        finally:
+            log.close()
+
+    added = [e for e in read(extra) if channels is None or e[1] in channels]
+    events = sorted([(t, 0, c, d) for t, c, d in added] + [(t, 1, c, d) for t, c, d in read(log_path)],
+                    key=lambda e: (e[0], e[1]))
+    tmp = Path(str(log_path) + ".merging")
+    out = lcm.EventLog(str(tmp), "w", overwrite=True)
+    try:
+        for t, _, channel, data in events:
+            out.write_event(t, channel, data)
+    finally:
+        out.close()
+    tmp.replace(log_path)
+    return len(added)
