@@ -89,3 +89,13 @@ def test_fig6b_equilibrium_sweep_costs_under_a_tenth_of_the_deflected_one(experi
 def test_experiment_refuses_an_unknown_figure():
     done = run_tool("experiments", "fig7")
     assert done.returncode == 2 and "invalid choice: 'fig7'" in done.stderr
+
+
+def test_a_second_run_gives_the_same_numbers(experiments, tmp_path):
+    # The experiments are scripts keyed to the firmware's cycle: a second lockstep run draws the
+    # same curve, sample for sample, and reports the same energies.
+    _, first = experiments["fig6b"]
+    done = run_tool("experiments", "fig6b", "--quick", "--out", str(tmp_path))
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert (tmp_path / "fig6b_stiffness_sweep.csv").read_bytes() == (first / "fig6b_stiffness_sweep.csv").read_bytes()
+    assert results(tmp_path, "fig6b")["energy"] == results(first, "fig6b")["energy"]

@@ -29,7 +29,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from . import figures, limits, model, netns  # noqa: E402
+from . import figures, limits, model, netns, script  # noqa: E402
 from .paths import DEFAULT_CONFIG, ROOT  # noqa: E402
 from .progress import SimProgress  # noqa: E402
 from .session import SIM_CONFIG, Session, SessionError, SessionOptions  # noqa: E402
@@ -38,6 +38,8 @@ from .telemetry import Columns, window  # noqa: E402
 DEFAULT_OUT = ROOT / "out" / "experiments"
 EXPERIMENTS = ("fig5", "fig6a", "fig6b")
 WALL_RAD = 0.3
+SCRIPT_START_S = 0.05  # the first command's firmware time
+RAMP_STEP_S = 0.01     # fig6a: the equilibrium's steps into the wall
 DPI = 130
 
 
@@ -54,9 +56,11 @@ class RunContext:
     private_netns: bool
     quick: bool
 
-    def session(self, name: str, **kw) -> Session:
+    def session(self, name: str, steps: list, end_s: float, **kw) -> Session:
+        """A session running `steps` (vsa_host.script) to end_s of firmware time, with heartbeats."""
         return Session(SessionOptions(clock=self.clock, config=self.config, sim_config=self.sim_config,
-                                      private_netns=self.private_netns, log_dir=self.out / "logs" / name, **kw))
+                                      private_netns=self.private_netns, log_dir=self.out / "logs" / name,
+                                      script=steps, script_end_s=end_s, lockstep_watchdog_s=None, **kw))
 
     def scale(self, seconds: float) -> float:
         return seconds * (0.5 if self.quick else 1.0)
@@ -77,6 +81,38 @@ def _check_watchdog(session: Session, name: str) -> None:
         raise ExperimentFailed(f"{name}: the firmware's command watchdog tripped {len(trips)} times (first at "
                                f"t = {trips[0]:.2f} s): the host fell behind the lockstep run (an overloaded "
                                "machine?); the measurement is void, run it again")
+
+
+def _pos(equilibrium_rad: float, k: float) -> dict:
+    return {"equilibrium_rad": equilibrium_rad, "stiffness_Nm_per_rad": k}
+
+
+def _delta_max_rad(k: float, config: Path) -> float:
+    """The stress-limited deflection at the roller position of stiffness k (the firmware's table)."""
+    own = None if Path(config).resolve() == DEFAULT_CONFIG.resolve() else str(config)  # the table's own config
+    args = ["--inverse-k", repr(float(k)), "--delta", "0", "--model", "table"] + (["--config", own] if own else [])
+    x_r = float(json.loads(model._run(args))["x_r_m"])
+    return float(model.point("table", 0.0, x_r, own)["delta_max_rad"])
+
+
+def _follow(session: Session, steps: list, bar: SimProgress) -> list:
+    """Follows the script step by step (progress by label); returns each step's answer."""
+    results = []
+    for i, step in enumerate(steps):
+        until = steps[i + 1].t_s if i + 1 < len(steps) else session.options.script_end_s
+        results.append(session.wait_script(i, progress=bar.phase(step.label, until - step.t_s)))
+    return results
+
+
+def _script_telemetry(session: Session, end_s: float) -> Columns:
+    """The telemetry to the script's end (the host stops the run a little later)."""
+    return window(session.telemetry(), 0.0, _on_axis(session, end_s) + 1e-9)
+
+
+def _on_axis(session: Session, firmware_s: float) -> float:
+    """A firmware time as telemetry()'s t_s (0 at the first sample)."""
+    msgs = session.link.telemetry_messages
+    return firmware_s - (msgs[0].utime * 1e-6 if msgs else 0.0)
 
 
 def _interp(t_to, t_from, values):
@@ -120,32 +156,37 @@ def fig6a(ctx: RunContext, k_soft: float = 40.0, k_stiff: float = 300.0) -> dict
     ramp_s, settle_s = ctx.scale(2.5), ctx.scale(1.0)
     modes = [("softer", k_soft), ("stiffer", k_stiff)]
     curves: dict[str, dict] = {}
-    total = len(modes) * (settle_s + 0.5 + ramp_s + 0.3 + settle_s)
-    with ctx.session("fig6a", wall_angle_rad=WALL_RAD) as s, SimProgress(total, "fig6a") as bar:
-        for name, k in modes:
-            lim.check_stiffness(k)
-            s.command("position", equilibrium_rad=WALL_RAD - 0.1, stiffness_Nm_per_rad=k)
-            s.wait(settle_s, progress=bar.phase(f"{name}: settle", settle_s))
-            s.command("position", equilibrium_rad=WALL_RAD, stiffness_Nm_per_rad=k)
-            s.wait(0.5, progress=bar.phase(f"{name}: touch", 0.5))
-            # Push the equilibrium into the wall until |delta| reaches 75 % of what the leaves allow.
-            d_end = 0.75 * lim.deflection_use_fraction * s.latest.delta_max_rad
-            rate = d_end / ramp_s
-            t0 = s.elapsed_s
-            tick = bar.phase(f"{name}: press", ramp_s)
-            eq = WALL_RAD
-            while s.elapsed_s - t0 < 1.5 * ramp_s and -s.latest.delta_rad < d_end:
-                eq = WALL_RAD + rate * (s.elapsed_s - t0) * 1.15
-                s.command("position", confirm=False, equilibrium_rad=eq, stiffness_Nm_per_rad=k)
-                s.wait(0.01)
-                tick(s.elapsed_s - t0)
-            t1 = s.elapsed_s
-            s.wait(0.3, progress=bar.phase(f"{name}: hold", 0.3))
-            s.command("position", equilibrium_rad=WALL_RAD - 0.1, stiffness_Nm_per_rad=k)
-            s.wait(settle_s, progress=bar.phase(f"{name}: release", settle_s))
-            curves[name] = {"k": k, "t": (t0, t1), "d_end": d_end}
-        tel, state = s.telemetry(), s.plant_state()
+    # The script, keyed to the firmware's cycle (vsa_host.script): settle short of the wall, touch
+    # it, then push the equilibrium into it (a step every 10 ms) to 1.15 x 75 % of the deflection
+    # the leaves allow (the table's delta_max at the roller position of k: the deflection lags
+    # the equilibrium a little), hold, release.
+    steps: list[script.Step] = []
+    t = SCRIPT_START_S
+    for name, k in modes:
+        lim.check_stiffness(k)
+        d_end = 0.75 * lim.deflection_use_fraction * _delta_max_rad(k, ctx.config)
+        rate = d_end / ramp_s
+        steps.append(script.Step(t, "position", _pos(WALL_RAD - 0.1, k), f"{name}: settle"))
+        t += settle_s
+        steps.append(script.Step(t, "position", _pos(WALL_RAD, k), f"{name}: touch"))
+        t += 0.5
+        t0 = t
+        for i in range(int(round(ramp_s / RAMP_STEP_S))):
+            steps.append(script.Step(t0 + i * RAMP_STEP_S, "position",
+                                     _pos(WALL_RAD + rate * i * RAMP_STEP_S * 1.15, k), f"{name}: press"))
+        t1 = t0 + ramp_s
+        steps.append(script.Step(t1, "position", _pos(WALL_RAD + rate * ramp_s * 1.15, k), f"{name}: hold"))
+        t = t1 + 0.3
+        steps.append(script.Step(t, "position", _pos(WALL_RAD - 0.1, k), f"{name}: release"))
+        t += settle_s
+        curves[name] = {"k": k, "t": (t0, t1), "d_end": d_end}
+    with ctx.session("fig6a", steps, t, wall_angle_rad=WALL_RAD) as s, SimProgress(t, "fig6a") as bar:
+        _follow(s, steps, bar)
+        tel, state = _script_telemetry(s, t), s.plant_state()
         _check_watchdog(s, "fig6a")
+    # On the telemetry's axis (t_s = 0 at the first sample).
+    for c in curves.values():
+        c["t"] = tuple(_on_axis(s, x) for x in c["t"])
 
     rows, series = [], {}
     for name, c in curves.items():
@@ -224,8 +265,8 @@ def _plot_fig6a(series: dict, compare: list, ctx: RunContext) -> Path:
 def fig6b(ctx: RunContext, deflection_rad: float = 0.03, k_min: float = 25.0) -> dict:
     """A stiffness sweep at equilibrium and at a deflected position: motor 2 power and energy.
 
-    Every window is measured from when the firmware took its command, so a host that lags behind
-    a lockstep run only lengthens the holds, never the measured stretches."""
+    The script is keyed to the firmware's cycle, so every window is where the script put it,
+    whatever the host's pace."""
     lim = limits.load(ctx.config)
     lim.check_stiffness(k_min)
     settle_s, hold_s = ctx.scale(1.5), ctx.scale(1.0)
@@ -234,29 +275,37 @@ def fig6b(ctx: RunContext, deflection_rad: float = 0.03, k_min: float = 25.0) ->
     period_s = max(lim.sweep_period_min_s, 8.0)
     cases = [("deflected", WALL_RAD + deflection_rad), ("equilibrium", 0.0)]
     spans: dict[str, dict] = {}
-    k_max = None
-    total = len(cases) * (settle_s + 2 * hold_s + period_s)
-    with ctx.session("fig6b", wall_angle_rad=WALL_RAD) as s, SimProgress(total, "fig6b") as bar:
-        for name, eq in cases:
-            s.command("position", equilibrium_rad=eq, stiffness_Nm_per_rad=k_min)
-            s.wait(settle_s, progress=bar.phase(f"{name}: settle", settle_s))
-            if k_max is None:
-                # The stiffest the leaves allow at this deflection, with a margin; the same for both.
-                k_max = 0.9 * s.latest.k_hi_Nm_per_rad
-            t_hold = s.elapsed_s
-            s.wait(hold_s, progress=bar.phase(f"{name}: hold", hold_s))
-            r = s.command("sweep", sweep_k_min_Nm_per_rad=k_min, sweep_k_max_Nm_per_rad=k_max, sweep_period_s=period_s)
-            if r.refused:
-                raise ExperimentFailed(f"fig6b: the firmware refused the sweep: {r.reason_name}")
-            t_sweep = s.time_of(r)
-            s.wait(t_sweep + period_s - s.elapsed_s, progress=bar.phase(f"{name}: sweep", period_s))
-            r = s.command("position", equilibrium_rad=eq, stiffness_Nm_per_rad=k_min)
-            t_after = s.time_of(r)
-            s.wait(t_after + hold_s - s.elapsed_s, progress=bar.phase(f"{name}: hold", hold_s))
-            spans[name] = {"hold": (t_hold, t_hold + hold_s), "sweep": (t_sweep, t_sweep + period_s),
-                           "after": (t_after, t_after + hold_s)}
-        tel = s.telemetry()
+    # The stiffest the leaves allow at the deflected position, with a margin (the same k_max for
+    # both cases): what the firmware reports there after the first settle, from a short run of
+    # the same script so far (keyed to cycles, it is the very state the full run reaches).
+    first_eq = cases[0][1]
+    settle = [script.Step(SCRIPT_START_S, "position", _pos(first_eq, k_min), "settle")]
+    with ctx.session("fig6b_probe", settle, SCRIPT_START_S + settle_s, wall_angle_rad=WALL_RAD) as s:
+        s.wait_script(0)
+        k_max = 0.9 * float(_script_telemetry(s, SCRIPT_START_S + settle_s)["k_hi_Nm_per_rad"][-1])
+    steps: list[script.Step] = []
+    t = SCRIPT_START_S
+    for name, eq in cases:
+        steps.append(script.Step(t, "position", _pos(eq, k_min), f"{name}: settle"))
+        t_hold = t + settle_s
+        t_sweep = t_hold + hold_s
+        steps.append(script.Step(t_sweep, "sweep", {"sweep_k_min_Nm_per_rad": k_min, "sweep_k_max_Nm_per_rad": k_max,
+                                                     "sweep_period_s": period_s}, f"{name}: sweep"))
+        t_after = t_sweep + period_s
+        steps.append(script.Step(t_after, "position", _pos(eq, k_min), f"{name}: hold"))
+        t = t_after + hold_s
+        spans[name] = {"hold": (t_hold, t_hold + hold_s), "sweep": (t_sweep, t_sweep + period_s),
+                       "after": (t_after, t_after + hold_s)}
+    with ctx.session("fig6b", steps, t, wall_angle_rad=WALL_RAD) as s, SimProgress(t, "fig6b") as bar:
+        results = _follow(s, steps, bar)
+        refused = [r for r in results if r.refused]
+        if refused:
+            raise ExperimentFailed(f"fig6b: the firmware refused {refused[0].mode}: {refused[0].reason_name}")
+        tel = _script_telemetry(s, t)
         _check_watchdog(s, "fig6b")
+    for sp in spans.values():
+        for part, (a, b) in sp.items():
+            sp[part] = (_on_axis(s, a), _on_axis(s, b))
 
     energy = {}
     rows = []

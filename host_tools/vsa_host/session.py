@@ -133,9 +133,9 @@ class Session:
         from . import script
 
         o = self.options
-        rate_hz = float(yaml.safe_load(self.config_path.read_text())["control"]["rate_hz"])
+        self._script_rate_hz = float(yaml.safe_load(self.config_path.read_text())["control"]["rate_hz"])
         self.script_results, self.script_heartbeats = script.write(
-            self.replay_path, o.script, o.script_end_s, rate_hz, o.heartbeat_s)
+            self.replay_path, o.script, o.script_end_s, self._script_rate_hz, o.heartbeat_s)
         self.link.commands.extend(self.script_results)
 
     def start(self) -> None:
@@ -265,9 +265,29 @@ class Session:
         until_s = steps[step + 1].t_s if step + 1 < len(steps) else o.script_end_s
         result = self.script_results[step]
         self.wait(until_s - self.now_s, progress=progress)
-        self.wait_wall(lambda: result.sequence in self.link.results, 5.0,
-                       f"the firmware's answer to script step {step} ({steps[step].label or result.mode})")
+        try:
+            self.wait_wall(lambda: result.sequence in self.link.results, 2.0, "")
+        except SessionError:
+            # Its event lost on the way (udpm drops under load): the script says the cycle, the
+            # telemetry the outcome (last_command_sequence/_reason of the samples after it).
+            self._answer_from_telemetry(result, steps[step])
         return self.link.results[result.sequence]
+
+    def _answer_from_telemetry(self, result: CommandResult, step) -> None:
+        from . import script
+
+        cycle = script.cycle_of(step.t_s, self._script_rate_hz)
+        for m in self._telemetry_messages():
+            if m.cycle >= cycle and m.last_command_sequence == result.sequence:
+                result.reason = m.last_command_reason
+                result.reason_name = telemetry.reason_name(m.last_command_reason)
+                result.cycle = cycle
+                result.utime_us = int(round((cycle - 1) * 1e6 / self._script_rate_hz))
+                self.link.results[result.sequence] = result
+                return
+        self.supervisor.check()
+        raise SessionError(f"no answer to script step {step.label or result.mode} (sequence {result.sequence}): "
+                           "neither its event nor a telemetry sample naming it arrived")
 
     def wait_wall(self, condition: Callable[[], bool], timeout_s: float, what: str, stall_ok: bool = False) -> None:
         """Handles messages (heartbeats keep going) until condition() holds; SessionError naming
@@ -304,11 +324,14 @@ class Session:
 
     def watchdog_trips(self) -> list[float]:
         """Telemetry times [s] at which the firmware's command watchdog tripped (the heartbeats came
-        too late: in lockstep, this side fell behind the simulation)."""
+        too late: in lockstep, this side fell behind the simulation). A script's heartbeats end
+        with it: a trip after its end (the host stops the run a little later) is not counted."""
         tel = self.telemetry()
         if not len(tel.get("t_s", ())):
             return []
         tripped = tel["watchdog_tripped"] > 0
+        if self.options.script is not None:
+            tripped &= tel["utime"] * 1e-6 <= self.options.script_end_s
         rising = tripped & ~np.concatenate(([False], tripped[:-1]))
         return [float(t) for t in tel["t_s"][rising]]
 
