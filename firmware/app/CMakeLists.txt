@@ -1,16 +1,20 @@
 # SPDX-License-Identifier: Apache-2.0
 # The firmware application on the board's Linux (the composition root):
 #   vsa::app_lcm  the operator link over LCM: telemetry/event structs, channels, translators (lcm/)
-#   vsa::app      the fixed-rate loop, the LCM helper threads, the HAL backend registry
+#   vsa::app      the fixed-rate loop, the LCM helper threads (signed commands: command_auth), the
+#                 HAL backend registry
 #   vsa_firmware  the program
 # The HAL backends are linked privately, for the registry alone (--hal sim|can).
 include(VsaLcm)
 find_package(Threads REQUIRED)
 add_subdirectory(lcm)
 find_package(CLI11 CONFIG REQUIRED)
+# HMAC-SHA256 of signed commands (libcrypto; Debian libssl-dev).
+find_package(OpenSSL REQUIRED)
 
 add_library(vsa_app
   src/app_options.cpp
+  src/command_auth.cpp
   src/control_loop.cpp
   src/hal_registry.cpp
   src/lcm_links.cpp
@@ -18,7 +22,7 @@ add_library(vsa_app
 add_library(vsa::app ALIAS vsa_app)
 target_include_directories(vsa_app PUBLIC include)
 target_link_libraries(vsa_app PUBLIC vsa::control vsa::hal_interface vsa::app_lcm vsa::rt Threads::Threads
-                              PRIVATE vsa::hal_sim CLI11::CLI11 vsa::warnings)
+                              PRIVATE vsa::hal_sim CLI11::CLI11 OpenSSL::Crypto vsa::warnings)
 # The socketcan backend joins the registry when its folder is in the tree (hal/ is configured
 # after firmware/, so test for the folder, not the target).
 if(EXISTS "${PROJECT_SOURCE_DIR}/hal/socketcan/CMakeLists.txt")

@@ -65,15 +65,16 @@ class KeepRunningDemo:
 
     READY = re.compile(r"private network namespace of pid (\d+)")
 
-    def __init__(self, out: Path, timeout_s: float = 180.0):
+    def __init__(self, out: Path, timeout_s: float = 180.0, args: tuple[str, ...] = ()):
         self.out = out
+        self.args = tuple(args)  # more of vsa demo's options (--key FILE)
         self.timeout_s = timeout_s
         self.stderr: list[str] = []
         self.netns_pid: int | None = None
 
     def __enter__(self) -> "KeepRunningDemo":
         self.proc = subprocess.Popen([PY, "-m", "vsa_host.demo", "--short", "--keep-running", "--no-plots",
-                                      "--out", str(self.out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                      "--out", str(self.out), *self.args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                      text=True)
         ready = threading.Event()
 

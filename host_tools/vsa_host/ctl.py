@@ -28,7 +28,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import attach, lcm_util, telemetry
+from . import attach, lcm_util, signing, telemetry
 from .limits import Limits, load
 from .paths import DEFAULT_CONFIG
 from .session import SequenceCounter
@@ -43,10 +43,11 @@ class CtlError(RuntimeError):
 class Link:
     """LCM to a running firmware: the latest telemetry, commands with their answers."""
 
-    def __init__(self, url: str, private: bool):
+    def __init__(self, url: str, private: bool, key: bytes | None = None):
         from .session import open_lcm
 
         self.url = url
+        self.key = key  # signs every command (vsa_host.signing); None: unsigned
         self.lc = open_lcm(url, private)
         self.latest = None
         self.answers: dict[int, object] = {}
@@ -63,7 +64,8 @@ class Link:
 
     def _on_event(self, channel, data):
         ev = self._event.decode(data)
-        if ev.kind == self._event.KIND_COMMAND:
+        # The controller's answer, or the command receiver's refusal (unsigned, bad tag, ...).
+        if ev.kind in (self._event.KIND_COMMAND, self._event.KIND_LINK_REFUSAL):
             self.answers[ev.command_sequence] = ev
 
     def wait_telemetry(self, timeout_s: float = ANSWER_TIMEOUT_S):
@@ -79,7 +81,7 @@ class Link:
 
     def send(self, mode: int, **fields) -> int:
         seq = self.sequence.next()
-        self.lc.publish(lcm_util.COMMAND, lcm_util.command(seq, mode, **fields).encode())
+        self.lc.publish(lcm_util.COMMAND, lcm_util.command(seq, mode, key=self.key, **fields).encode())
         return seq
 
     def answer(self, seq: int, timeout_s: float = ANSWER_TIMEOUT_S):
@@ -219,6 +221,10 @@ def status_rows(t) -> list[tuple[str, str]]:
         ("motor 1 energy", f"power {t.motor1_electrical_W:+.3f} W   drawn {t.motor1_drawn_J:.3f} J"),
         ("commands", f"accepted {t.commands_accepted}  clamped {t.commands_clamped}  refused {t.commands_refused}  "
                      f"last #{t.last_command_sequence}: {telemetry.reason_name(t.last_command_reason)}"),
+        ("signed commands", ("required" if t.commands_signed else "off: commands are unauthenticated")
+                            + f"   refused: undecodable {t.commands_undecodable}  unsigned {t.commands_unsigned}  "
+                              f"bad tag {t.commands_bad_tag}  replayed {t.commands_replayed}  "
+                              f"expired {t.commands_expired}"),
         ("loop timing", f"period {t.period_s * 1e3:.3f} ms  read {t.read_s * 1e3:.3f}  compute {t.compute_s * 1e3:.3f} "
                         f"(worst {t.compute_max_s * 1e3:.3f})  late {t.lateness_s * 1e3:.3f} (worst "
                         f"{t.lateness_max_s * 1e3:.3f}) ms  overruns {t.overruns}  dropped tel "
@@ -285,6 +291,8 @@ def _common(ap: argparse.ArgumentParser, default) -> None:
     ap.add_argument("--no-netns", action="store_true", default=d(False),
                     help="use the current network namespace as it is (a user's machine: LCM's default URL)")
     ap.add_argument("--lcm-url", default=d(None), help=f"LCM URL (default: the session's, else {lcm_util.DEFAULT_URL})")
+    ap.add_argument("--key", type=Path, metavar="FILE", default=d(None),
+                    help=f"command key file: sign every command (default: ${signing.KEY_ENV}, else unsigned)")
 
 
 def parser() -> argparse.ArgumentParser:
@@ -333,12 +341,13 @@ def main(argv: list[str] | None = None) -> int:
         lim = load(args.config)
         if sending:
             precheck(args, lim)  # refuse bad arguments before touching the bus
+        key = signing.key_from(args.key) if sending else None
     except ValueError as e:
         print(f"vsa ctl: error: {e}", file=sys.stderr)
         return 2
     try:
         url, private = attach.reach("vsa_host.ctl", argv, args, "vsa ctl")
-        link = Link(url, private)
+        link = Link(url, private, key)
         if args.what == "watch":
             return watch(link, args.refresh_hz)
         if args.what == "status":
@@ -362,8 +371,16 @@ def main(argv: list[str] | None = None) -> int:
     except (attach.AttachError, CtlError, lcm_util.LcmUtilError) as e:
         print(f"vsa ctl: error: {e}", file=sys.stderr)
         return 1
-    reason = telemetry.reason_name(ev.command_reason)
     shown = " ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in fields.items())
+    if ev.kind == lcm_util.types().event_t.KIND_LINK_REFUSAL:
+        why = telemetry.link_refusal_name(ev.link_refusal)
+        hint = {"unsigned": " (the firmware wants signed commands: --key FILE or $" + signing.KEY_ENV + ")",
+                "bad_tag": " (signed with another key than the firmware's --command-key)",
+                "expired": " (this host's clock and the firmware's differ by more than its --command-window)",
+                "replayed": " (a sequence not newer than the last signed one)"}.get(why, "")
+        print(f"vsa ctl: command {seq} ({mode} {shown}) refused by the command receiver: {why}{hint}")
+        return 1
+    reason = telemetry.reason_name(ev.command_reason)
     if telemetry.is_refusal(ev.command_reason):
         faults = ", ".join(telemetry.fault_names(ev.faults))
         hint = ""

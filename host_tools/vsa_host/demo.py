@@ -329,6 +329,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     ap.add_argument("--no-netns", action="store_true", help="use the current network namespace and LCM's "
                     "default URL (a user's machine); default as root: a private namespace of its own")
     ap.add_argument("--no-plots", action="store_true", help="skip the PNGs")
+    ap.add_argument("--key", type=Path, metavar="FILE", help="command key file (vsa keygen): the firmware refuses "
+                    "unsigned commands and the script signs its own (default: $VSA_COMMAND_KEY, else unsigned)")
     args = ap.parse_args(argv)
     if args.feedback_timeout is not None and not 0.0 < args.feedback_timeout <= 1.0:
         ap.error(f"--feedback-timeout {args.feedback_timeout}: must be in (0, 1] s")
@@ -353,7 +355,8 @@ def session_options(args: argparse.Namespace, params: DemoParams, private: bool)
                           sim_config=args.sim_config, config_overrides=overrides, wall_angle_rad=params.wall_angle_rad,
                           telemetry_rate_hz=args.telemetry_rate_hz, state_rate_hz=args.telemetry_rate_hz,
                           private_netns=private, log_dir=args.out / "logs", record=args.record,
-                          record_channels=".*" if args.record_all else RECORD_CHANNELS)
+                          record_channels=".*" if args.record_all else RECORD_CHANNELS,
+                          **({"command_key": args.key} if args.key is not None else {}))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -376,7 +379,8 @@ def main(argv: list[str] | None = None) -> int:
         with session:
             print(f"vsa demo: plant pid {session.pids()['vsa_sim_plant']}, firmware pid "
                   f"{session.pids()['vsa_firmware']}, {options.clock} clock, wall at {params.wall_angle_rad:g} rad"
-                  + (", private network namespace" if private else f", LCM {options.lcm_url}"), file=sys.stderr)
+                  + (", private network namespace" if private else f", LCM {options.lcm_url}")
+                  + (f", commands signed ({options.command_key})" if options.command_key else ""), file=sys.stderr)
             with SimProgress(total, "demo") as progress:
                 runs = run_script(session, params, progress)
             if not args.keep_running:

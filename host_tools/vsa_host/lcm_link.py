@@ -62,10 +62,13 @@ class LcmLink:
     """Commands out, telemetry/events/state in, over one lcm.LCM.
 
     clock (a vsa_host.timebase clock) gives the firmware time heartbeats are paced in;
-    pump_batch bounds the messages handled per pump after the first (None: all that are queued)."""
+    pump_batch bounds the messages handled per pump after the first (None: all that are queued);
+    key signs every command (vsa_host.signing; None: unsigned)."""
 
-    def __init__(self, lc, channels: list[str], clock, heartbeat_s: float, pump_batch: int | None = PUMP_BATCH):
+    def __init__(self, lc, channels: list[str], clock, heartbeat_s: float, pump_batch: int | None = PUMP_BATCH,
+                 key: bytes | None = None):
         self.lc = lc
+        self.key = key  # the command key: every command is signed with it (None: unsigned)
         self.clock = clock
         self.heartbeat_s = heartbeat_s
         self.pump_batch = pump_batch
@@ -104,7 +107,7 @@ class LcmLink:
         """Publishes one actuator_command_t with the next sequence number; not a heartbeat, it is
         also what later heartbeats repeat."""
         seq = self._sequence.next()
-        msg = lcm_util.command(seq, mode_value, **fields)
+        msg = lcm_util.command(seq, mode_value, key=self.key, **fields)
         self.lc.publish(lcm_util.COMMAND, msg.encode())
         result = CommandResult(seq, telemetry.mode_name(mode_value), fields)
         self.commands.append(result)

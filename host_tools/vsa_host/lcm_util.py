@@ -83,16 +83,22 @@ def open_lcm(url: str = DEFAULT_URL):
     return lcm.LCM(url)
 
 
-def command(sequence: int, mode: int, **fields):
-    """An actuator_command_t; unnamed fields are zero. utime is this host's clock."""
+def command(sequence: int, mode: int, key: bytes | None = None, **fields):
+    """An actuator_command_t; unnamed fields are zero. utime is this host's wall clock. With a
+    command key (vsa_host.signing) it carries its HMAC-SHA256 tag, else an all-zero tag (unsigned)."""
     msg = types().actuator_command_t()
     msg.utime = int(time.time() * 1e6)
     msg.sequence = sequence
     msg.mode = mode
+    msg.tag = bytes(32)
     for name, value in fields.items():
-        if name not in msg.__slots__:
+        if name not in msg.__slots__ or name == "tag":
             raise LcmUtilError(f"actuator_command_t has no field {name!r} (fields: {', '.join(msg.__slots__)})")
         setattr(msg, name, value)
+    if key is not None:
+        from . import signing
+
+        signing.sign(msg, key)
     return msg
 
 

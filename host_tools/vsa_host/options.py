@@ -10,7 +10,7 @@ from pathlib import Path
 
 import yaml
 
-from . import lcm_util
+from . import lcm_util, signing
 from .paths import DEFAULT_CONFIG, ROOT
 
 SIM_CONFIG = ROOT / "host_tools" / "config" / "sim_plant.yaml"
@@ -46,6 +46,10 @@ class SessionOptions:
     firmware_binary: Path | None = None  # another vsa_firmware than the build's (None: the build's)
     plant_args: list[str] = field(default_factory=list)
     firmware_args: list[str] = field(default_factory=list)
+    # A command key file: the firmware gets --command-key, every command is signed with it
+    # (default: $VSA_COMMAND_KEY, else none: unsigned, as before).
+    command_key: Path | None = field(default_factory=lambda: Path(os.environ[signing.KEY_ENV])
+                                     if os.environ.get(signing.KEY_ENV) else None)
 
     def check(self) -> None:
         """ValueError naming the bad option and what is allowed."""
@@ -61,6 +65,8 @@ class SessionOptions:
             path = Path(getattr(self, name))
             if not path.is_file():
                 raise ValueError(f"{name} {path}: no such file")
+        if self.command_key is not None:
+            signing.load_key(self.command_key)  # KeyFileError (a ValueError) names the file
 
 
 @dataclass

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import lcm_util, record, telemetry
+from . import lcm_util, record, signing, telemetry
 from .lcm_link import CommandResult, LcmLink, SequenceCounter  # noqa: F401 (SequenceCounter: ctl)
 from .options import SIM_CONFIG, SessionOptions, with_overrides  # noqa: F401 (the public API)
 from .paths import binary
@@ -112,13 +112,15 @@ class Session:
                 "--lcm-url", o.lcm_url, "--telemetry-rate-hz", f"{self.telemetry_rate_hz:g}"]
         if o.clock == "lockstep":
             argv.append("--lockstep")
+        if o.command_key is not None:
+            argv += ["--command-key", str(o.command_key)]
         return argv + list(o.firmware_args)
 
     def start(self) -> None:
         """Starts the logger (if asked), the plant and the firmware; returns at the first telemetry."""
         o = self.options
         self.link = LcmLink(self.plant.open_lcm(), self.plant.channels, self.clock, o.heartbeat_s,
-                            self.plant.pump_batch)
+                            self.plant.pump_batch, key=signing.key_from(o.command_key) if o.command_key else None)
         if o.record is not None:
             Path(o.record).parent.mkdir(parents=True, exist_ok=True)
             self.supervisor.start("lcm-logger", record.logger_argv(Path(o.record), o.lcm_url, o.record_channels),

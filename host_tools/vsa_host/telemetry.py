@@ -44,6 +44,11 @@ def reason_name(value: int) -> str:
     return _constants(lcm_util.types().telemetry_t, "REASON_").get(value, f"unknown({value})")
 
 
+def link_refusal_name(value: int) -> str:
+    """event_t.LINK_* value -> "undecodable", "unsigned", "bad_tag", "replayed", "expired"."""
+    return _constants(lcm_util.types().event_t, "LINK_").get(value, f"unknown({value})")
+
+
 REFUSALS = ("not_finite", "unknown_mode", "stale_sequence", "faulted", "invalid_in_state",
             "sweep_range_invalid", "sweep_period_out_of_range")
 

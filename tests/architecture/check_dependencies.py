@@ -23,8 +23,8 @@ OS_HEADERS = (r"sys/", r"linux/", r"unistd\.h$", r"pthread\.h$", r"time\.h$", r"
 # (folders, forbidden include patterns, why)
 INCLUDE_RULES = [
     (PORTABLE_CORE, [r"^vsa/(hal|sim|app|rt|config_yaml|can|can_drives|plant_server|lcmtypes)/", r"^lcm/",
-                     r"^vsa_lcm/", r"^yaml-cpp/", *OS_HEADERS],
-     "the portable core builds for an MCU: no HAL, plant, LCM, YAML or OS headers"),
+                     r"^vsa_lcm/", r"^yaml-cpp/", r"^openssl/", r"^sodium", *OS_HEADERS],
+     "the portable core builds for an MCU: no HAL, plant, LCM, YAML, crypto or OS headers"),
     (("sim_plant/plant", "sim_plant/spring"), [r"^vsa/(hal|control|app|rt|can)/", r"^lcm/", r"^vsa_lcm/"],
      "the plant has ports of its own (vsa/sim/plant_io.h): no HAL, control core or LCM"),
     (("firmware/linux",), [r"^vsa/(hal|sim|app|control|config_yaml)/", r"^lcm/", r"^vsa_lcm/", r"^yaml-cpp/"],
@@ -82,6 +82,11 @@ def main() -> int:
                 for target in LINKED.findall(strip_comments(line.split("#", 1)[0])):
                     if target in targets:
                         violations.append(f"{path.relative_to(ROOT)}:{number}: links vsa::{target}: {why}")
+    for path in files_under(PORTABLE_CORE, ("CMakeLists.txt",)):
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            if re.search(r"\b(OpenSSL|sodium)\b", line.split("#", 1)[0], re.IGNORECASE):
+                violations.append(f"{path.relative_to(ROOT)}:{number}: {line.strip()}: no crypto in the portable core "
+                                  "(signed commands are the application's: firmware/app)")
     for path in files_under(PORTABLE_CORE, SOURCES):
         for number, line in enumerate(path.read_text().splitlines(), 1):
             for pattern, why in CORE_CODE_RULES:

@@ -11,7 +11,8 @@ target_include_directories(lcm_loop_test PRIVATE ../hal/sim)
 # The scenarios need the venv's Python (lcm) and root for unshare -n.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
-  foreach(scenario step_deterministic plant_killed watchdog bad_commands cli_refusals realtime_shutdown)
+  foreach(scenario step_deterministic plant_killed watchdog bad_commands cli_refusals realtime_shutdown
+                   signed_probe)
     add_test(NAME lcm_${scenario}
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/lcm_scenarios.py --scenario ${scenario})
     set_tests_properties(lcm_${scenario} PROPERTIES

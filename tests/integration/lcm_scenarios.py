@@ -14,6 +14,7 @@ import argparse
 import ctypes
 import math
 import os
+import random
 import re
 import signal
 import subprocess
@@ -22,7 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from vsa_host import lcm_util, metrics, netns
+from vsa_host import lcm_link, lcm_util, metrics, netns, telemetry
 from vsa_host.paths import BUILD, ROOT
 
 FIRMWARE = BUILD / "firmware" / "app" / "vsa_firmware"
@@ -113,6 +114,13 @@ class Rig:
             self.sequence += 1
             sequence = self.sequence
         self.lc.publish(lcm_util.COMMAND, lcm_util.command(sequence, mode, **fields).encode())
+        return sequence
+
+    def send_signed(self, key: bytes, sequence: int, **fields) -> int:
+        """A signed position command (stiffness STIFFNESS unless given)."""
+        fields.setdefault("stiffness_Nm_per_rad", STIFFNESS)
+        self.lc.publish(lcm_util.COMMAND, lcm_util.command(sequence, T.actuator_command_t.MODE_POSITION, key=key,
+                                                           **fields).encode())
         return sequence
 
     def wait_for_telemetry(self, timeout_s: float = 20.0) -> None:
@@ -387,6 +395,168 @@ def scenario_realtime_shutdown(workdir: Path) -> None:
             check(code == 0, f"{name} exited {code} on SIGTERM:\n{rig.log(name)}")
             check("stopped after" in rig.log(name), f"{name} printed no summary:\n{rig.log(name)}")
         print("realtime_shutdown: " + rig.log("firmware").strip().splitlines()[-1])
+    finally:
+        rig.close()
+
+
+PROBE_MESSAGES = 2000
+PROBE_SEED = 20261218
+PROBE_BATCH = 100
+
+
+def _refusal_counts(t) -> dict[str, int]:
+    return {"undecodable": t.commands_undecodable, "unsigned": t.commands_unsigned, "bad_tag": t.commands_bad_tag,
+            "replayed": t.commands_replayed, "expired": t.commands_expired}
+
+
+def _probe_messages(rng: random.Random, key: bytes, fingerprint: bytes, next_sequence) -> list[tuple[str, bytes]]:
+    """The issue's probe, seeded: random bytes, random bytes behind our type's fingerprint,
+    truncated and bit-flipped signed commands, and unsigned commands that are otherwise valid."""
+    m = T.actuator_command_t
+
+    def signed() -> bytes:
+        return lcm_util.command(next_sequence(), m.MODE_POSITION, key=key, equilibrium_rad=rng.uniform(-0.5, 0.5),
+                                stiffness_Nm_per_rad=rng.uniform(30.0, 900.0)).encode()
+
+    out = []
+    for i in range(PROBE_MESSAGES):
+        kind = i % 5
+        if kind == 0:
+            out.append(("random", rng.randbytes(rng.randint(0, 200))))
+        elif kind == 1:
+            good = signed()
+            out.append(("random behind the fingerprint", fingerprint + rng.randbytes(len(good) - len(fingerprint))))
+        elif kind == 2:
+            good = signed()
+            out.append(("truncated", good[:rng.randrange(len(good))]))
+        elif kind == 3:
+            data = bytearray(signed())
+            for bit in rng.sample(range(8 * len(data)), rng.randint(1, 3)):
+                data[bit // 8] ^= 1 << (bit % 8)
+            out.append(("bit-flipped", bytes(data)))
+        else:
+            out.append(("unsigned", lcm_util.command(next_sequence(), rng.choice([m.MODE_POSITION, m.MODE_HOLD]),
+                                                     equilibrium_rad=rng.uniform(-0.5, 0.5),
+                                                     stiffness_Nm_per_rad=rng.uniform(30.0, 900.0)).encode()))
+    return out
+
+
+def scenario_signed_probe(workdir: Path) -> None:
+    """Issue 12's probe with a command key: 2,000 garbage messages, none accepted; a captured
+    signed command replayed (at once, after the watchdog tripped, after a restart) refused."""
+    from vsa_host import signing
+
+    key_path = signing.keygen(workdir / "actuator.key")
+    key = signing.load_key(key_path)
+    # The key file's checks: the firmware refuses to start, naming the file and what is allowed.
+    loose = workdir / "loose.key"
+    loose.write_text(key_path.read_text())
+    loose.chmod(0o644)
+    short = workdir / "short.key"
+    short.write_text(key.hex()[:62] + "\n")
+    short.chmod(0o600)
+    for name, path, needle in (("mode 0644", loose, "mode 0644 lets group or others at it; allowed: 0600"),
+                               ("missing", workdir / "none.key", "cannot open"),
+                               ("62 digits", short, "holds 62 characters, not 64")):
+        done = run([FIRMWARE, "--config", CONFIG, "--lockstep", "--command-key", path])
+        print(f"signed_probe: key file {name}: exit {done.returncode}: {done.stderr.strip().splitlines()[0]}")
+        check(done.returncode == 2, f"key file {name}: exit {done.returncode}, expected 2\n{done.stderr}")
+        check(str(path) in done.stderr and needle in done.stderr, f"key file {name}: {done.stderr}")
+    done = run([FIRMWARE, "--config", CONFIG, "--lockstep", "--start-timeout", "0.2"])
+    check("commands are unauthenticated" in done.stderr, f"no warning without a key:\n{done.stderr}")
+
+    rig = Rig(workdir)
+    rig.rec.close()
+    rig.rec = lcm_util.Recorder(rig.lc, [lcm_util.TELEMETRY, lcm_util.EVENTS, lcm_util.PLANT_STATE])
+    m, e = T.actuator_command_t, T.event_t
+    sequence = lcm_link.SequenceCounter()
+    try:
+        rig.start_plant("lockstep", "--state-rate-hz", "100")
+        rig.start_firmware("--lockstep", "--command-key", key_path)
+        rig.wait_for_telemetry()
+        check(rig.telemetry[-1].commands_signed, "telemetry does not say commands must be signed")
+        check("commands must be signed" in rig.log("firmware"), "the firmware did not say it wants signed commands")
+
+        # -- the probe
+        fingerprint = lcm_util.command(1, m.MODE_IDLE).encode()[:8]
+        probe = _probe_messages(random.Random(PROBE_SEED), key, fingerprint, sequence.next)
+        for start in range(0, len(probe), PROBE_BATCH):
+            for _, data in probe[start:start + PROBE_BATCH]:
+                rig.lc.publish(lcm_util.COMMAND, data)
+            sent = min(start + PROBE_BATCH, len(probe))
+            rig.wait(lambda: sum(_refusal_counts(rig.telemetry[-1]).values()) + rig.telemetry[-1].commands_accepted
+                     + rig.telemetry[-1].commands_refused >= sent, 30.0, f"the firmware's count of {sent} messages")
+        rig.wait(lambda: sum(1 for ev in rig.events if ev.kind == e.KIND_LINK_REFUSAL) >= len(probe), 30.0,
+                 f"{len(probe)} link-refusal events")
+        t = rig.telemetry[-1]
+        counts = _refusal_counts(t)
+        events = [ev for ev in rig.events if ev.kind == e.KIND_LINK_REFUSAL]
+        by_kind = {name: sum(1 for ev in events if telemetry.link_refusal_name(ev.link_refusal) == name) for name in counts}
+        kinds = {}
+        for name, _ in probe:
+            kinds[name] = kinds.get(name, 0) + 1
+        print(f"signed_probe: {len(probe)} messages ({', '.join(f'{n} {c}' for n, c in kinds.items())}): "
+              f"accepted {t.commands_accepted}, refused by the controller {t.commands_refused}; refused by the "
+              f"receiver: {', '.join(f'{n} {c}' for n, c in counts.items())}; events {by_kind}")
+        check(t.commands_accepted == 0 and t.commands_refused == 0,
+              f"{t.commands_accepted} accepted and {t.commands_refused} refused by the controller: it saw them")
+        check(sum(counts.values()) == len(probe), f"the counters account for {sum(counts.values())} of {len(probe)}")
+        check(by_kind == counts, f"events {by_kind} differ from the counters {counts}")
+        check(counts["unsigned"] == kinds["unsigned"], f"unsigned {counts['unsigned']} of {kinds['unsigned']}")
+        check(not any(ev.kind == e.KIND_COMMAND for ev in rig.events), "a probe message reached the controller")
+        check(t.mode == m.MODE_IDLE and not t.enabled and t.faults == 0, f"mode {t.mode}, enabled {t.enabled}")
+        states = rig.rec.messages[lcm_util.PLANT_STATE]
+        rig.wait(lambda: len(states) > 0 and states[-1].cycle >= t.cycle, 30.0, "the plant's state after the probe")
+        first = states[0]
+        moved = max(abs(s.q_l_rad - first.q_l_rad) + abs(s.q_m1_rad - first.q_m1_rad) + abs(s.q_m2_rad - first.q_m2_rad)
+                    for s in states)
+        print(f"signed_probe: the plant over {len(states)} states: moved {moved:.3g} rad at most")
+        check(moved == 0.0, f"the plant moved by {moved} rad")
+
+        # -- a captured signed command, replayed
+        captured = lcm_util.command(sequence.next(), m.MODE_POSITION, key=key, equilibrium_rad=0.2,
+                                    stiffness_Nm_per_rad=STIFFNESS)
+        rig.lc.publish(lcm_util.COMMAND, captured.encode())
+        taken = rig.wait_command_event(captured.sequence)
+        check(taken.command_reason == T.telemetry_t.REASON_ACCEPTED, f"the signed command: reason {taken.command_reason}")
+
+        def replay(what: str, expect: str) -> None:
+            before = _refusal_counts(rig.telemetry[-1])[expect]
+            seen = len(rig.events)
+            rig.lc.publish(lcm_util.COMMAND, captured.encode())
+            rig.wait(lambda: any(ev.kind == e.KIND_LINK_REFUSAL and ev.command_sequence == captured.sequence
+                                 for ev in list(rig.events)[seen:]), 10.0, f"the refusal of the replay {what}")
+            ev = next(ev for ev in list(rig.events)[seen:] if ev.kind == e.KIND_LINK_REFUSAL)
+            rig.wait(lambda: _refusal_counts(rig.telemetry[-1])[expect] == before + 1, 10.0, f"{expect} + 1 ({what})")
+            check(telemetry.link_refusal_name(ev.link_refusal) == expect,
+                  f"replay {what}: {telemetry.link_refusal_name(ev.link_refusal)}, expected {expect}")
+            print(f"signed_probe: captured command {captured.sequence} replayed {what}: refused ({expect}), counted")
+
+        replay("at once", "replayed")
+        rig.wait(lambda: rig.telemetry[-1].watchdog_tripped, 30.0, "the command watchdog")
+        replay("after the watchdog tripped", "replayed")
+        t = rig.telemetry[-1]
+        check(t.watchdog_tripped and t.mode == m.MODE_HOLD and t.commands_accepted == 1,
+              f"after the replay: watchdog {t.watchdog_tripped}, mode {t.mode}, accepted {t.commands_accepted}")
+        old = lcm_util.command(sequence.next(), m.MODE_POSITION, key=key, equilibrium_rad=0.4,
+                               stiffness_Nm_per_rad=STIFFNESS)
+        old.utime -= 10_000_000  # signed by the key holder, 10 s ago
+        signing.sign(old, key)
+        rig.lc.publish(lcm_util.COMMAND, old.encode())
+        rig.wait(lambda: rig.telemetry[-1].commands_expired == 1, 10.0, "a 10 s old signed command refused as expired")
+        fresh = rig.send_signed(key, sequence.next(), equilibrium_rad=0.1)
+        check(rig.wait_command_event(fresh).command_reason == T.telemetry_t.REASON_ACCEPTED, "a fresh command refused")
+
+        # -- the firmware restarted: the capture is older than its start
+        rig.kill("firmware", signal.SIGTERM)
+        rig.killed.discard("firmware")
+        rig.rec.messages[lcm_util.TELEMETRY].clear()
+        rig.start_firmware("--lockstep", "--command-key", key_path)
+        rig.wait_for_telemetry()
+        replay("after the firmware restarted", "expired")
+        fresh = rig.send_signed(key, sequence.next(), equilibrium_rad=0.1)
+        check(rig.wait_command_event(fresh).command_reason == T.telemetry_t.REASON_ACCEPTED,
+              "a fresh command refused after the restart")
     finally:
         rig.close()
 

@@ -84,6 +84,16 @@ void Describe(CLI::App& app, AppOptions& o) {
   app.add_flag_callback("--no-mlockall", [&o] { o.mlock = false; }, "do not lock the process's memory");
   app.add_option("--iface", o.iface, "--hal can: the SocketCAN interface")->type_name("NAME");
   app.add_option("--can-config", o.can_config, "--hal can: the CAN bus config")->type_name("FILE");
+  app.add_option("--command-key", o.command_key,
+                 "only commands signed (HMAC-SHA256) with this key pass: 64 hex digits,\n"
+                 "mode 0600 or stricter (host_tools/vsa keygen --out FILE); without it,\n"
+                 "commands are unauthenticated")
+      ->type_name("FILE");
+  app.add_option("--command-window", o.command_window_s,
+                 "with --command-key: a command's utime may differ this much from the wall\n"
+                 "clock, and none from before the start passes [s] (default 2)")
+      ->type_name("S")
+      ->check(Positive());
   app.footer("Bad arguments exit with status 2, naming the option and what it allows.");
 }
 

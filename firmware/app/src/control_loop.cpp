@@ -37,6 +37,12 @@ void ControlLoop::RunCycle(double dt_s, std::uint64_t now_us) {
 }
 
 void ControlLoop::SubmitCommands(std::uint64_t now_us) {
+  // The receiver's refusals never reach the controller; they become events, a bounded number a
+  // cycle (the rest wait for the next cycles; the counts are exact regardless).
+  lcm_bridge::LinkRefusalNote note;
+  for (std::size_t i = 0; i < kRefusalEventsPerCycle && queues_.link_refusals.TryPop(&note); ++i) {
+    PushLinkRefusal(note, now_us);
+  }
   submitted_count_ = 0;
   ActuatorCommand command;
   while (submitted_count_ < submitted_.size() && queues_.commands.TryPop(&command)) {
@@ -55,6 +61,15 @@ void ControlLoop::Snapshot(std::uint64_t now_us) {
     faults_ = status.faults;
   }
   stats_.commands_dropped = queues_.commands_dropped.load(std::memory_order_relaxed);
+  stats_.commands_signed = queues_.commands_signed;
+  const auto refused = [this](lcm_bridge::LinkRefusal why) {
+    return queues_.link_refused[static_cast<std::size_t>(why)].load(std::memory_order_relaxed);
+  };
+  stats_.commands_undecodable = refused(lcm_bridge::LinkRefusal::kUndecodable);
+  stats_.commands_unsigned = refused(lcm_bridge::LinkRefusal::kUnsigned);
+  stats_.commands_bad_tag = refused(lcm_bridge::LinkRefusal::kBadTag);
+  stats_.commands_replayed = refused(lcm_bridge::LinkRefusal::kReplayed);
+  stats_.commands_expired = refused(lcm_bridge::LinkRefusal::kExpired);
   if (cycles_ % static_cast<std::uint64_t>(options_.telemetry_decimation) == 0) {
     lcm_bridge::TelemetrySample sample;
     sample.utime_us = now_us;
@@ -81,6 +96,22 @@ void ControlLoop::PushEvent(lcm_bridge::EventKind kind, const ActuatorCommand* c
     event.command_mode = command->mode;
     event.command_reason = reason;
   }
+  if (!queues_.events.TryPush(event)) ++events_dropped_;
+  queues_.publisher_bell.Ring();
+}
+
+void ControlLoop::PushLinkRefusal(const lcm_bridge::LinkRefusalNote& note, std::uint64_t now_us) {
+  const ControllerStatus& status = controller_.status();
+  lcm_bridge::Event event;
+  event.utime_us = now_us;
+  event.cycle = status.cycle;
+  event.kind = lcm_bridge::EventKind::kLinkRefusal;
+  event.faults = status.faults;
+  event.health = status.health;
+  for (int i = 0; i < 3; ++i) event.drive_error[i] = status.drive_error[i];
+  event.command_sequence = note.command_sequence;
+  event.command_mode = note.command_mode;
+  event.link_refusal = note.why;
   if (!queues_.events.TryPush(event)) ++events_dropped_;
   queues_.publisher_bell.Ring();
 }

@@ -19,8 +19,10 @@ constexpr double kIdleWaitS = 0.1;
 
 }  // namespace
 
-CommandReceiver::CommandReceiver(const std::string& lcm_url, AppQueues& queues)
-    : lcm_(lcm_url), url_(lcm_url), queues_(queues) {}
+CommandReceiver::CommandReceiver(const std::string& lcm_url, AppQueues& queues, const CommandGateOptions& gate)
+    : lcm_(lcm_url), url_(lcm_url), queues_(queues), gate_(gate) {
+  queues_.commands_signed = gate.have_key;
+}
 
 CommandReceiver::~CommandReceiver() { Stop(); }
 
@@ -54,9 +56,20 @@ void CommandReceiver::Loop() {
 }
 
 void CommandReceiver::OnCommand(const lcm::ReceiveBuffer* buffer, const std::string&) {
-  vsa_lcm::actuator_command_t message;
-  if (message.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) < 0) {
-    undecodable_.fetch_add(1, std::memory_order_relaxed);
+  // Everything that is refused is refused here, before the control core sees it; the loop goes on.
+  vsa_lcm::actuator_command_t message{};
+  const lcm_bridge::LinkRefusal why = gate_.Check(buffer->data, buffer->data_size, WallClockUs(), &message);
+  if (why != lcm_bridge::LinkRefusal::kNone) {
+    if (why == lcm_bridge::LinkRefusal::kUndecodable) undecodable_.fetch_add(1, std::memory_order_relaxed);
+    queues_.link_refused[static_cast<std::size_t>(why)].fetch_add(1, std::memory_order_relaxed);
+    lcm_bridge::LinkRefusalNote note;
+    note.why = why;
+    if (why != lcm_bridge::LinkRefusal::kUndecodable) {
+      const ActuatorCommand as_received = lcm_bridge::FromLcm(message);
+      note.command_sequence = as_received.sequence;
+      note.command_mode = as_received.mode;
+    }
+    queues_.link_refusals.TryPush(note);  // full: the count above stays exact
     return;
   }
   received_.fetch_add(1, std::memory_order_relaxed);

@@ -12,6 +12,7 @@
 
 #include "vsa/app/app_options.h"
 #include "vsa/app/app_queues.h"
+#include "vsa/app/command_auth.h"
 #include "vsa/app/control_loop.h"
 #include "vsa/app/hal_registry.h"
 #include "vsa/app/lcm_links.h"
@@ -45,6 +46,10 @@ sigset_t StopSignals() {
   return set;
 }
 
+unsigned long long Refused(const vsa::app::AppQueues& queues, vsa::lcm_bridge::LinkRefusal why) {
+  return queues.link_refused[static_cast<std::size_t>(why)].load();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -70,6 +75,22 @@ int main(int argc, char** argv) {
       options.telemetry_rate_hz > 0.0 ? options.telemetry_rate_hz : config.control.telemetry_rate_hz;
   const int decimation = app::TelemetryDecimation(config.control.rate_hz, telemetry_rate_hz, &error);
   if (decimation == 0) return Fail(error);
+  app::CommandGateOptions gate;
+  gate.window_us = static_cast<std::int64_t>(options.command_window_s * 1e6);
+  if (!options.command_key.empty()) {
+    const app::CommandKeyLoad key = app::LoadCommandKey(options.command_key);
+    if (!key.ok) return Fail(key.error);
+    gate.have_key = true;
+    gate.key = key.key;
+  }
+  if (gate.have_key) {
+    std::fprintf(stderr, "vsa_firmware: commands must be signed with the key in %s (window %g s)\n",
+                 options.command_key.c_str(), options.command_window_s);
+  } else {
+    std::fprintf(stderr,
+                 "vsa_firmware: warning: commands are unauthenticated: anyone on the LCM link can move the "
+                 "actuator (--command-key FILE makes them signed)\n");
+  }
 
   const std::string url = options.lcm_url.empty() ? kDefaultLcmUrl : options.lcm_url;
   app::HalArgs hal_args;
@@ -93,7 +114,8 @@ int main(int argc, char** argv) {
   loop_options.max_cycles = options.cycles;
   loop_options.duration_s = options.duration_s;
   app::ControlLoop loop(*hal, controller, *queues, loop_options);
-  app::CommandReceiver receiver(url, *queues);
+  gate.start_wall_us = app::WallClockUs();  // commands stamped before this start are refused
+  app::CommandReceiver receiver(url, *queues, gate);
   app::TelemetryPublisher publisher(url, *queues);
 
   const sigset_t stop_signals = StopSignals();
@@ -117,6 +139,7 @@ int main(int argc, char** argv) {
 
   const int priority = options.rt_priority >= 0 ? options.rt_priority : (options.lockstep ? 0 : 80);
   const app::RealtimeSetup realtime = app::SetUpRealtime(priority, options.mlock);
+
   std::fprintf(stderr, "vsa_firmware: hal %s%s, %g Hz, telemetry %g Hz, LCM %s, %s\n", hal->Name(),
                options.lockstep ? " (lockstep)" : "", config.control.rate_hz, telemetry_rate_hz, url.c_str(),
                app::Describe(realtime).c_str());
@@ -132,7 +155,8 @@ int main(int argc, char** argv) {
   std::fprintf(stderr,
                "vsa_firmware: stopped after %llu cycles in %.3f s (%.0f cycles/s): %llu overruns, worst "
                "lateness %.3f ms, worst compute %.3f ms, %llu telemetry sent (%llu dropped, %llu sends failed), "
-               "%llu commands received (%llu dropped), faults 0x%x\n",
+               "%llu commands received (%llu dropped, %llu undecodable, %llu unsigned, %llu bad tag, %llu "
+               "replayed, %llu expired), faults 0x%x\n",
                static_cast<unsigned long long>(cycles), loop_s,
                loop_s > 0.0 ? static_cast<double>(cycles) / loop_s : 0.0, static_cast<unsigned long long>(s.overruns),
                s.lateness_max_s * 1e3, s.compute_max_s * 1e3,
@@ -140,6 +164,9 @@ int main(int argc, char** argv) {
                static_cast<unsigned long long>(s.telemetry_dropped),
                static_cast<unsigned long long>(publisher.send_failures()),
                static_cast<unsigned long long>(receiver.received()),
-               static_cast<unsigned long long>(s.commands_dropped), controller.status().faults);
+               static_cast<unsigned long long>(s.commands_dropped), Refused(*queues, lcm_bridge::LinkRefusal::kUndecodable),
+               Refused(*queues, lcm_bridge::LinkRefusal::kUnsigned), Refused(*queues, lcm_bridge::LinkRefusal::kBadTag),
+               Refused(*queues, lcm_bridge::LinkRefusal::kReplayed), Refused(*queues, lcm_bridge::LinkRefusal::kExpired),
+               controller.status().faults);
   return 0;
 }

@@ -52,6 +52,13 @@ static_assert(Same(telemetry_t::HEALTH_BUS_ERROR, kHealthBusError));
 static_assert(Same(telemetry_t::HEALTH_TX_OVERRUN, kHealthTxOverrun));
 static_assert(Same(event_t::KIND_FAULTS, Int(EventKind::kFaults)));
 static_assert(Same(event_t::KIND_COMMAND, Int(EventKind::kCommand)));
+static_assert(Same(event_t::KIND_LINK_REFUSAL, Int(EventKind::kLinkRefusal)));
+static_assert(Same(event_t::LINK_UNDECODABLE, Int(LinkRefusal::kUndecodable)));
+static_assert(Same(event_t::LINK_UNSIGNED, Int(LinkRefusal::kUnsigned)));
+static_assert(Same(event_t::LINK_BAD_TAG, Int(LinkRefusal::kBadTag)));
+static_assert(Same(event_t::LINK_REPLAYED, Int(LinkRefusal::kReplayed)));
+static_assert(Same(event_t::LINK_EXPIRED, Int(LinkRefusal::kExpired)));
+static_assert(kLinkRefusalCount == 6, "a new LinkRefusal needs its LINK_* in event_t.lcm");
 
 // LCM has only signed integers: unsigned fields travel as their bits.
 std::int32_t Bits(std::uint32_t value) { return static_cast<std::int32_t>(value); }
@@ -65,6 +72,11 @@ std::uint32_t SequenceFromLcm(std::int64_t sequence) {
 Mode ModeFromLcm(std::int32_t mode) {
   if (mode < 0 || mode >= kModeCount) return Mode::kIdle;
   return static_cast<Mode>(mode);
+}
+
+LinkRefusal LinkRefusalFromLcm(std::int32_t why) {
+  if (why < 0 || why >= kLinkRefusalCount) return LinkRefusal::kNone;
+  return static_cast<LinkRefusal>(why);
 }
 
 CommandReason ReasonFromLcm(std::int32_t reason) {
@@ -173,6 +185,12 @@ template <typename Sample, typename Message, typename Op> void WalkTelemetry(Sam
   op(l.overruns, m.overruns);
   op(l.telemetry_dropped, m.telemetry_dropped);
   op(l.commands_dropped, m.commands_dropped);
+  op(l.commands_signed, m.commands_signed);
+  op(l.commands_undecodable, m.commands_undecodable);
+  op(l.commands_unsigned, m.commands_unsigned);
+  op(l.commands_bad_tag, m.commands_bad_tag);
+  op(l.commands_replayed, m.commands_replayed);
+  op(l.commands_expired, m.commands_expired);
 }
 
 // One field, firmware -> LCM: LCM has only signed integers (unsigned values travel as their bits
@@ -225,6 +243,7 @@ vsa_lcm::event_t ToLcm(const Event& event) {
   out.command_sequence = event.command_sequence;
   out.command_mode = event.command_mode;
   out.command_reason = static_cast<std::int32_t>(event.command_reason);
+  out.link_refusal = static_cast<std::int32_t>(event.link_refusal);
   return out;
 }
 
@@ -232,7 +251,9 @@ Event FromLcm(const vsa_lcm::event_t& m) {
   Event out;
   out.utime_us = static_cast<std::uint64_t>(m.utime);
   out.cycle = static_cast<std::uint64_t>(m.cycle);
-  out.kind = m.kind == event_t::KIND_COMMAND ? EventKind::kCommand : EventKind::kFaults;
+  out.kind = m.kind == event_t::KIND_COMMAND        ? EventKind::kCommand
+             : m.kind == event_t::KIND_LINK_REFUSAL ? EventKind::kLinkRefusal
+                                                    : EventKind::kFaults;
   out.faults = Bits(m.faults);
   out.faults_raised = Bits(m.faults_raised);
   out.health = Bits(m.health);
@@ -241,6 +262,7 @@ Event FromLcm(const vsa_lcm::event_t& m) {
   out.command_mode = (m.command_mode >= 0 && m.command_mode <= 255) ? static_cast<std::uint8_t>(m.command_mode)
                                                                    : std::uint8_t{255};
   out.command_reason = ReasonFromLcm(m.command_reason);
+  out.link_refusal = LinkRefusalFromLcm(m.link_refusal);
   return out;
 }
 

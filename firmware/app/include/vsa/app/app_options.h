@@ -21,6 +21,8 @@ struct AppOptions {
   double start_timeout_s = 5.0;     ///< --start-timeout S: the longest wait for the HAL to come up
   std::string iface;                ///< --iface NAME (--hal can)
   std::string can_config;           ///< --can-config FILE (--hal can)
+  std::string command_key;          ///< --command-key FILE: only commands signed with it pass
+  double command_window_s = 2.0;    ///< --command-window S: a signed command's utime vs the wall clock
   bool help = false;                ///< --help
 };
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 
@@ -13,13 +14,19 @@ namespace vsa::app {
 
 /// The hand-offs between the control thread and its two helpers, all lock-free and allocated
 /// once, before the loop starts:
-///   command thread --commands--> control thread --telemetry, events--> publisher thread
+///   command thread --commands, link refusals--> control thread --telemetry, events--> publisher thread
 struct AppQueues {
   rt::SpscRing<ActuatorCommand, 64> commands;
+  /// What the command receiver refused, for the control thread to publish as events (a full ring
+  /// loses the event, never the count below).
+  rt::SpscRing<lcm_bridge::LinkRefusalNote, 64> link_refusals;
   rt::SpscRing<lcm_bridge::TelemetrySample, 1024> telemetry;
   rt::SpscRing<lcm_bridge::Event, 256> events;
   rt::Doorbell publisher_bell;                  ///< rung after pushing telemetry or events
   std::atomic<std::uint64_t> commands_dropped{0};       ///< the command ring was full
+  /// The command receiver's refusals by lcm_bridge::LinkRefusal (index 0 unused).
+  std::array<std::atomic<std::uint64_t>, lcm_bridge::kLinkRefusalCount> link_refused{};
+  bool commands_signed = false;  ///< set before the threads start: a command key is configured
 };
 
 }  // namespace vsa::app

@@ -45,6 +45,7 @@ class ControlLoop {
   bool LimitReached(double elapsed_s) const;
   void SubmitCommands(std::uint64_t now_us);
   void Snapshot(std::uint64_t now_us);
+  void PushLinkRefusal(const lcm_bridge::LinkRefusalNote& note, std::uint64_t now_us);
   void PushEvent(lcm_bridge::EventKind kind, const ActuatorCommand* command, CommandReason reason,
                  std::uint32_t faults_raised, std::uint64_t now_us);
 
@@ -64,6 +65,9 @@ class ControlLoop {
   std::array<Submitted, decltype(AppQueues::commands)::capacity()> submitted_{};
   std::size_t submitted_count_ = 0;
   std::uint64_t events_dropped_ = 0;
+  // The command receiver's refusals published as events per cycle (a flood of garbage must not
+  // lengthen a cycle; the events ring takes 256).
+  static constexpr std::size_t kRefusalEventsPerCycle = 16;
 };
 
 }  // namespace vsa::app

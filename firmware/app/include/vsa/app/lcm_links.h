@@ -14,14 +14,17 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "vsa/app/app_queues.h"
+#include "vsa/app/command_auth.h"
 #include "vsa/rt/doorbell.h"
 
 namespace vsa::app {
 
-/// Receives actuator commands on VSA_COMMAND and queues them for the control thread.
+/// Receives actuator commands on VSA_COMMAND, puts each through the CommandGate (decoding; with
+/// a key: tag, freshness, sequence) and queues those that pass for the control thread; refusals
+/// are counted in AppQueues::link_refused and noted for events.
 class CommandReceiver {
  public:
-  CommandReceiver(const std::string& lcm_url, AppQueues& queues);
+  CommandReceiver(const std::string& lcm_url, AppQueues& queues, const CommandGateOptions& gate = {});
   ~CommandReceiver();
   CommandReceiver(const CommandReceiver&) = delete;
   CommandReceiver& operator=(const CommandReceiver&) = delete;
@@ -38,6 +41,7 @@ class CommandReceiver {
   lcm::LCM lcm_;
   std::string url_;
   AppQueues& queues_;
+  CommandGate gate_;  // the receiver thread's alone
   lcm::Subscription* subscription_ = nullptr;
   rt::Doorbell stop_bell_;
   std::atomic<bool> stopping_{false};

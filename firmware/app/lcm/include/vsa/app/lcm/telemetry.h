@@ -22,6 +22,31 @@ struct LoopStats {
   std::uint64_t overruns = 0;           ///< deadlines missed (the loop rides through)
   std::uint64_t telemetry_dropped = 0;  ///< samples lost because the publisher fell behind
   std::uint64_t commands_dropped = 0;   ///< commands lost because the queue was full
+  // The command receiver's refusals (LinkRefusal), counted before the controller sees anything.
+  bool commands_signed = false;             ///< a command key is configured: only signed commands pass
+  std::uint64_t commands_undecodable = 0;   ///< not an actuator_command_t
+  std::uint64_t commands_unsigned = 0;      ///< with a key: no tag
+  std::uint64_t commands_bad_tag = 0;       ///< with a key: a tag that does not verify
+  std::uint64_t commands_replayed = 0;      ///< with a key: sequence not newer than the last authenticated
+  std::uint64_t commands_expired = 0;       ///< with a key: utime outside the window or before the start
+};
+
+/// Why the command receiver refused a message (event_t.LINK_*); kNone: it passed.
+enum class LinkRefusal : std::uint8_t {
+  kNone = 0,
+  kUndecodable = 1,
+  kUnsigned = 2,
+  kBadTag = 3,
+  kReplayed = 4,
+  kExpired = 5,
+};
+inline constexpr int kLinkRefusalCount = 6;
+
+/// A refusal as the receiver saw it, for the control thread to turn into an event.
+struct LinkRefusalNote {
+  LinkRefusal why = LinkRefusal::kNone;
+  std::uint32_t command_sequence = 0;  ///< as received (0 when undecodable)
+  std::uint8_t command_mode = 0;
 };
 
 /// One telemetry message's worth: the controller's status after a cycle, and the loop's stats.
@@ -34,6 +59,7 @@ struct TelemetrySample {
 enum class EventKind : std::uint8_t {
   kFaults = 1,   ///< the latched faults changed
   kCommand = 2,  ///< a command was submitted (accepted or refused, see command_reason)
+  kLinkRefusal = 3,  ///< the command receiver refused a message (see link_refusal)
 };
 
 /// Something that must not be decimated away.
@@ -48,6 +74,7 @@ struct Event {
   std::uint32_t command_sequence = 0;
   std::uint8_t command_mode = 0;    ///< raw, as asked
   CommandReason command_reason = CommandReason::kAccepted;
+  LinkRefusal link_refusal = LinkRefusal::kNone;
 };
 
 }  // namespace vsa::lcm_bridge
