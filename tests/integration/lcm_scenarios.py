@@ -401,7 +401,7 @@ def scenario_realtime_shutdown(workdir: Path) -> None:
 
 PROBE_MESSAGES = 2000
 PROBE_SEED = 20261218
-PROBE_BATCH = 100
+PROBE_BATCH = 50
 
 
 def _refusal_counts(t) -> dict[str, int]:
@@ -486,8 +486,12 @@ def scenario_signed_probe(workdir: Path) -> None:
             sent = min(start + PROBE_BATCH, len(probe))
             rig.wait(lambda: sum(_refusal_counts(rig.telemetry[-1]).values()) + rig.telemetry[-1].commands_accepted
                      + rig.telemetry[-1].commands_refused >= sent, 30.0, f"the firmware's count of {sent} messages")
-        rig.wait(lambda: sum(1 for ev in rig.events if ev.kind == e.KIND_LINK_REFUSAL) >= len(probe), 30.0,
-                 f"{len(probe)} link-refusal events")
+        try:
+            rig.wait(lambda: sum(1 for ev in rig.events if ev.kind == e.KIND_LINK_REFUSAL) >= len(probe), 30.0,
+                     f"{len(probe)} link-refusal events")
+        except TimeoutError as error:
+            got = sum(1 for ev in rig.events if ev.kind == e.KIND_LINK_REFUSAL)
+            raise TimeoutError(f"{error}: {got} arrived, counters {_refusal_counts(rig.telemetry[-1])}") from None
         t = rig.telemetry[-1]
         counts = _refusal_counts(t)
         events = [ev for ev in rig.events if ev.kind == e.KIND_LINK_REFUSAL]
@@ -550,13 +554,16 @@ def scenario_signed_probe(workdir: Path) -> None:
         # -- the firmware restarted: the capture is older than its start
         rig.kill("firmware", signal.SIGTERM)
         rig.killed.discard("firmware")
-        rig.rec.messages[lcm_util.TELEMETRY].clear()
+        rig.rec.drain()  # the old firmware's last messages
+        last_cycle = rig.telemetry[-1].cycle
         rig.start_firmware("--lockstep", "--command-key", key_path)
-        rig.wait_for_telemetry()
+        rig.wait(lambda: rig.telemetry[-1].cycle < last_cycle, 30.0, "the restarted firmware's telemetry")
         replay("after the firmware restarted", "expired")
-        fresh = rig.send_signed(key, sequence.next(), equilibrium_rad=0.1)
-        check(rig.wait_command_event(fresh).command_reason == T.telemetry_t.REASON_ACCEPTED,
-              "a fresh command refused after the restart")
+        # The new firmware met the plant mid-run (a feedback timeout is latched): clear it, signed.
+        fresh = rig.send_signed(key, sequence.next(), equilibrium_rad=0.1, clear_faults=True)
+        answer = rig.wait_command_event(fresh)
+        check(answer.command_reason == T.telemetry_t.REASON_ACCEPTED,
+              f"a fresh command after the restart: reason {answer.command_reason}, faults {answer.faults:#x}")
     finally:
         rig.close()
 

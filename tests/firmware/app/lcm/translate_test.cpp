@@ -118,7 +118,7 @@ TEST_F(TranslateTest, TelemetryCarriesEveryStatusFieldAndTheLoopStats) {
   sample.utime_us = 987654321;
   FieldFiller filler(&rng_);
   sample.status.Visit(filler);
-  sample.loop = {Real(), Real(), Real(), Real(), Real(), 5, 6, 7};
+  sample.loop = {Real(), Real(), Real(), Real(), Real(), 5, 6, 7, true, 8, 9, 10, 11, 12};
 
   const TelemetrySample dut = FromLcm(ThroughBytes(ToLcm(sample)));
   EXPECT_EQ(dut.utime_us, sample.utime_us);
@@ -133,6 +133,12 @@ TEST_F(TranslateTest, TelemetryCarriesEveryStatusFieldAndTheLoopStats) {
   EXPECT_EQ(dut.loop.overruns, 5u);
   EXPECT_EQ(dut.loop.telemetry_dropped, 6u);
   EXPECT_EQ(dut.loop.commands_dropped, 7u);
+  EXPECT_TRUE(dut.loop.commands_signed);
+  EXPECT_EQ(dut.loop.commands_undecodable, 8u);
+  EXPECT_EQ(dut.loop.commands_unsigned, 9u);
+  EXPECT_EQ(dut.loop.commands_bad_tag, 10u);
+  EXPECT_EQ(dut.loop.commands_replayed, 11u);
+  EXPECT_EQ(dut.loop.commands_expired, 12u);
 }
 
 // The message type and the status name the same fields in the same order: telemetry_t.lcm's
@@ -192,6 +198,23 @@ TEST_F(TranslateTest, EventRoundTrips) {
   EXPECT_EQ(dut.command_sequence, event.command_sequence);
   EXPECT_EQ(dut.command_mode, event.command_mode);
   EXPECT_EQ(dut.command_reason, event.command_reason);
+  EXPECT_EQ(dut.link_refusal, LinkRefusal::kNone);
+}
+
+TEST_F(TranslateTest, EveryLinkRefusalCrossesEvents) {
+  for (int why = 0; why < kLinkRefusalCount; ++why) {
+    Event event;
+    event.kind = EventKind::kLinkRefusal;
+    event.command_sequence = 0xfffffff0u;
+    event.link_refusal = static_cast<LinkRefusal>(why);
+    const Event dut = FromLcm(ThroughBytes(ToLcm(event)));
+    EXPECT_EQ(dut.kind, EventKind::kLinkRefusal);
+    EXPECT_EQ(dut.command_sequence, event.command_sequence);
+    EXPECT_EQ(dut.link_refusal, event.link_refusal);
+  }
+  vsa_lcm::event_t unknown{};
+  unknown.link_refusal = 99;
+  EXPECT_EQ(FromLcm(unknown).link_refusal, LinkRefusal::kNone);
 }
 
 }  // namespace

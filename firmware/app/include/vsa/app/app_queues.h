@@ -19,7 +19,7 @@ struct AppQueues {
   rt::SpscRing<ActuatorCommand, 64> commands;
   /// What the command receiver refused, for the control thread to publish as events (a full ring
   /// loses the event, never the count below).
-  rt::SpscRing<lcm_bridge::LinkRefusalNote, 64> link_refusals;
+  rt::SpscRing<lcm_bridge::LinkRefusalNote, 256> link_refusals;
   rt::SpscRing<lcm_bridge::TelemetrySample, 1024> telemetry;
   rt::SpscRing<lcm_bridge::Event, 256> events;
   rt::Doorbell publisher_bell;                  ///< rung after pushing telemetry or events
