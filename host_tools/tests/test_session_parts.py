@@ -109,6 +109,23 @@ def test_the_link_matches_the_firmwares_answer_to_its_command():
     assert dut_.heartbeats == 0  # heartbeat_s = 0: off
 
 
+def test_the_link_signs_with_its_key_and_takes_a_receiver_refusal_as_the_answer():
+    from vsa_host import signing
+
+    lc = FakeLcm()
+    key = bytes(range(32))
+    dut_ = LcmLink(lc, [lcm_util.TELEMETRY, lcm_util.EVENTS], timebase.FirmwareClock(), heartbeat_s=0.0, key=key)
+    sent = dut_.send(T.actuator_command_t.MODE_POSITION, {"equilibrium_rad": 0.1, "stiffness_Nm_per_rad": 50.0})
+    assert signing.verify(lc.commands()[0], key)
+    ev = T.event_t()
+    ev.kind, ev.command_sequence, ev.link_refusal = T.event_t.KIND_LINK_REFUSAL, sent.sequence, T.event_t.LINK_BAD_TAG
+    lc.queued.append((lcm_util.EVENTS, ev.encode()))
+    dut_.pump(0.0)
+    answer = dut_.results[sent.sequence]
+    assert answer.refused and answer.link_refusal == "bad_tag"
+    assert answer.reason_name == "refused by the command receiver: bad_tag"
+
+
 # ---------------------------------------------------------------- the supervisor
 def test_the_supervisor_names_a_child_that_died_with_its_log(tmp_path):
     dut_ = Supervisor()

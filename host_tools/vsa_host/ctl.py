@@ -15,8 +15,10 @@ Arguments are checked against the actuator config before anything is sent (the a
 in the message). Each command waits for the firmware's answer on VSA_EVENTS and prints it
 (accepted, clamped and why, or refused and why). Sequence numbers come from the millisecond clock,
 so they increase across separate invocations. --for S repeats the command for S seconds of the
-firmware's time (it holds after control.command_watchdog_s of silence). Exit status: 0 accepted,
-1 refused or no answer, 2 bad arguments.
+firmware's time (it holds after control.command_watchdog_s of silence). --key FILE (or
+$VSA_COMMAND_KEY) signs every command for a firmware run with --command-key; a command its
+receiver refuses (unsigned, bad tag, replayed, expired) is reported as such. Exit status: 0
+accepted, 1 refused or no answer, 2 bad arguments (a bad key file among them).
 """
 from __future__ import annotations
 

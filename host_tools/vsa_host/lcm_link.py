@@ -48,10 +48,11 @@ class CommandResult:
     reason_name: str = "accepted"
     utime_us: int = 0  # firmware clock when it was submitted
     cycle: int = 0
+    link_refusal: str | None = None  # refused before the controller: unsigned, bad_tag, replayed, ...
 
     @property
     def refused(self) -> bool:
-        return telemetry.is_refusal(self.reason)
+        return self.link_refusal is not None or telemetry.is_refusal(self.reason)
 
     @property
     def clamped(self) -> bool:
@@ -152,9 +153,17 @@ class LcmLink:
             self.last_telemetry_wall = time.monotonic()
         events = self.messages(lcm_util.EVENTS)
         kind_command = lcm_util.types().event_t.KIND_COMMAND
+        kind_link = lcm_util.types().event_t.KIND_LINK_REFUSAL
         for i in range(self._events_seen, len(events)):
             ev = events[i]
-            if ev.kind == kind_command:
+            if ev.kind == kind_link:  # the command receiver's refusal (a key problem): also an answer
+                pending = next((c for c in reversed(self.commands) if c.sequence == ev.command_sequence), None)
+                if pending is not None and pending.sequence not in self.results:
+                    pending.link_refusal = telemetry.link_refusal_name(ev.link_refusal)
+                    pending.reason_name = f"refused by the command receiver: {pending.link_refusal}"
+                    pending.utime_us, pending.cycle = ev.utime, ev.cycle
+                    self.results[pending.sequence] = pending
+            elif ev.kind == kind_command:
                 pending = next((c for c in reversed(self.commands) if c.sequence == ev.command_sequence), None)
                 if pending is not None:
                     pending.reason = ev.command_reason
