@@ -48,10 +48,11 @@ class CommandResult:
     reason_name: str = "accepted"
     utime_us: int = 0  # firmware clock when it was submitted
     cycle: int = 0
+    link_refusal: str | None = None  # refused before the controller: unsigned, bad_tag, replayed, ...
 
     @property
     def refused(self) -> bool:
-        return telemetry.is_refusal(self.reason)
+        return self.link_refusal is not None or telemetry.is_refusal(self.reason)
 
     @property
     def clamped(self) -> bool:
@@ -62,10 +63,13 @@ class LcmLink:
     """Commands out, telemetry/events/state in, over one lcm.LCM.
 
     clock (a vsa_host.timebase clock) gives the firmware time heartbeats are paced in;
-    pump_batch bounds the messages handled per pump after the first (None: all that are queued)."""
+    pump_batch bounds the messages handled per pump after the first (None: all that are queued);
+    key signs every command (vsa_host.signing; None: unsigned)."""
 
-    def __init__(self, lc, channels: list[str], clock, heartbeat_s: float, pump_batch: int | None = PUMP_BATCH):
+    def __init__(self, lc, channels: list[str], clock, heartbeat_s: float, pump_batch: int | None = PUMP_BATCH,
+                 key: bytes | None = None):
         self.lc = lc
+        self.key = key  # the command key: every command is signed with it (None: unsigned)
         self.clock = clock
         self.heartbeat_s = heartbeat_s
         self.pump_batch = pump_batch
@@ -104,7 +108,7 @@ class LcmLink:
         """Publishes one actuator_command_t with the next sequence number; not a heartbeat, it is
         also what later heartbeats repeat."""
         seq = self._sequence.next()
-        msg = lcm_util.command(seq, mode_value, **fields)
+        msg = lcm_util.command(seq, mode_value, key=self.key, **fields)
         self.lc.publish(lcm_util.COMMAND, msg.encode())
         result = CommandResult(seq, telemetry.mode_name(mode_value), fields)
         self.commands.append(result)
@@ -149,9 +153,17 @@ class LcmLink:
             self.last_telemetry_wall = time.monotonic()
         events = self.messages(lcm_util.EVENTS)
         kind_command = lcm_util.types().event_t.KIND_COMMAND
+        kind_link = lcm_util.types().event_t.KIND_LINK_REFUSAL
         for i in range(self._events_seen, len(events)):
             ev = events[i]
-            if ev.kind == kind_command:
+            if ev.kind == kind_link:  # the command receiver's refusal (a key problem): also an answer
+                pending = next((c for c in reversed(self.commands) if c.sequence == ev.command_sequence), None)
+                if pending is not None and pending.sequence not in self.results:
+                    pending.link_refusal = telemetry.link_refusal_name(ev.link_refusal)
+                    pending.reason_name = f"refused by the command receiver: {pending.link_refusal}"
+                    pending.utime_us, pending.cycle = ev.utime, ev.cycle
+                    self.results[pending.sequence] = pending
+            elif ev.kind == kind_command:
                 pending = next((c for c in reversed(self.commands) if c.sequence == ev.command_sequence), None)
                 if pending is not None:
                     pending.reason = ev.command_reason

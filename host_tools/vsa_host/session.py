@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import lcm_util, record, telemetry
+from . import lcm_util, record, signing, telemetry
 from .lcm_link import CommandResult, LcmLink, SequenceCounter  # noqa: F401 (SequenceCounter: ctl)
 from .options import SIM_CONFIG, SessionOptions, with_overrides  # noqa: F401 (the public API)
 from .paths import binary
@@ -116,6 +116,8 @@ class Session:
             argv.append("--lockstep")
         if self.replay_path is not None:
             argv += ["--replay", str(self.replay_path)]
+        if o.command_key is not None:
+            argv += ["--command-key", str(o.command_key)]
         return argv + list(o.firmware_args)
 
     @property
@@ -144,7 +146,7 @@ class Session:
         scripted = o.script is not None or o.replay is not None
         # Scripted: the heartbeats are in the script, keyed to cycles like its commands.
         self.link = LcmLink(self.plant.open_lcm(), self.plant.channels, self.clock, 0.0 if scripted else o.heartbeat_s,
-                            self.plant.pump_batch)
+                            self.plant.pump_batch, key=signing.key_from(o.command_key) if o.command_key else None)
         if o.script is not None:
             self._write_script()
         if o.record is not None:

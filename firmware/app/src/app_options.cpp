@@ -89,6 +89,16 @@ void Describe(CLI::App& app, AppOptions& o) {
                  "(VSA_COMMAND + VSA_EVENTS, as `vsa record` or a script writes them);\n"
                  "deterministic in lockstep; live commands are taken as well")
       ->type_name("LOG");
+  app.add_option("--command-key", o.command_key,
+                 "only commands signed (HMAC-SHA256) with this key pass: 64 hex digits,\n"
+                 "mode 0600 or stricter (host_tools/vsa keygen --out FILE); without it,\n"
+                 "commands are unauthenticated")
+      ->type_name("FILE");
+  app.add_option("--command-window", o.command_window_s,
+                 "with --command-key: a command's utime may differ this much from the wall\n"
+                 "clock, and none from before the start passes [s] (default 2)")
+      ->type_name("S")
+      ->check(Positive());
   app.footer("Bad arguments exit with status 2, naming the option and what it allows.");
 }
 

@@ -67,7 +67,10 @@ CommandLogLoad LoadCommandLog(const std::string& path) {
   }
   if (out.commands.empty()) {
     out.error = path + ": no command the firmware took (" + std::to_string(sent.size()) + " on " + kCommandChannel +
-                ", none with its event on " + kEventChannel + ")";
+                ", none with its event on " + kEventChannel + ")" +
+                (out.undecodable > 0 ? "; " + std::to_string(out.undecodable) +
+                                           " messages did not decode: a log of another version of the message types?"
+                                     : "");
     return out;
   }
   out.ok = true;

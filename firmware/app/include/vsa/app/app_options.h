@@ -22,6 +22,8 @@ struct AppOptions {
   std::string iface;                ///< --iface NAME (--hal can)
   std::string can_config;           ///< --can-config FILE (--hal can)
   std::string replay;               ///< --replay LOG: operator commands keyed to their cycles
+  std::string command_key;          ///< --command-key FILE: only commands signed with it pass
+  double command_window_s = 2.0;    ///< --command-window S: a signed command's utime vs the wall clock
   bool help = false;                ///< --help
 };
 

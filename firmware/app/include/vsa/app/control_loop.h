@@ -52,6 +52,7 @@ class ControlLoop {
   bool LimitReached(double elapsed_s) const;
   void SubmitCommands(std::uint64_t now_us);
   void Snapshot(std::uint64_t now_us);
+  void PushLinkRefusal(const lcm_bridge::LinkRefusalNote& note, std::uint64_t now_us);
   void PushEvent(lcm_bridge::EventKind kind, const ActuatorCommand* command, CommandReason reason,
                  std::uint32_t faults_raised, std::uint64_t now_us);
 
@@ -73,6 +74,9 @@ class ControlLoop {
   const std::vector<lcm_bridge::ScheduledCommand>* schedule_ = nullptr;
   std::size_t schedule_next_ = 0;
   std::uint64_t events_dropped_ = 0;
+  // The command receiver's refusals published as events per cycle (a flood of garbage must not
+  // lengthen a cycle; the events ring takes 256).
+  static constexpr std::size_t kRefusalEventsPerCycle = 16;
 };
 
 }  // namespace vsa::app
