@@ -15,6 +15,7 @@
 #include <string>
 
 #include "vsa/sim/hal_link.h"
+#include "noisy_sim_config.h"
 #include "vsa/config_yaml/config_file.h"
 #include "vsa/control/controller.h"
 #include "vsa/sim/plant.h"
@@ -25,19 +26,6 @@
 
 namespace vsa::testing {
 
-/// Sensor noise of the closed-loop tier: a little below a count of position noise on every encoder
-/// and drive-like velocity noise (seeded).
-inline sim::PlantSimConfig NoisySimConfig() {
-  sim::PlantSimConfig sim;
-  sim.spring.model = static_cast<int>(sim::SpringTruth::kElasticaTable);
-  sim.sensors.seed = 7;
-  sim.sensors.position_noise_counts = 0.3;
-  sim.sensors.motor1_velocity_noise_rad_per_s = 0.01;
-  sim.sensors.motor2_velocity_noise_rad_per_s = 0.2;
-  sim.sensors.link_velocity_noise_rad_per_s = 0.005;
-  sim.environment.kind = static_cast<int>(sim::EnvironmentKind::kFree);
-  return sim;
-}
 
 inline ActuatorConfig DefaultActuator() {
   const ConfigLoad load = LoadActuatorConfig(std::string(VSA_SOURCE_DIR) + "/host_tools/config/default_actuator.yaml");

@@ -11,6 +11,7 @@ if(NOT VSA_TARGET_MCU)
   add_executable(vsa_mcu_session_gen session_gen.cpp)
   target_link_libraries(vsa_mcu_session_gen PRIVATE vsa::control vsa::spring_table_data vsa::plant
                         vsa::plant_hal_link vsa::config_yaml CLI11::CLI11 vsa::warnings)
+  target_include_directories(vsa_mcu_session_gen PRIVATE ${PROJECT_SOURCE_DIR}/tests/closed_loop)
   return()
 endif()
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "noisy_sim_config.h"
 #include "session_data.h"
 #include "vsa/config_yaml/config_file.h"
 #include "vsa/control/controller.h"
@@ -187,15 +188,9 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "vsa_mcu_session_gen: %s\n", load.error.c_str());
     return 1;
   }
-  // The closed-loop tier's plant (tests/closed_loop/closed_loop_rig.h, NoisySimConfig): elastica
-  // truth, quantised encoders, seeded noise; a stiff wall at 0.35 rad for the torque phase.
-  sim::PlantSimConfig sim;
-  sim.spring.model = static_cast<int>(sim::SpringTruth::kElasticaTable);
-  sim.sensors.seed = 7;
-  sim.sensors.position_noise_counts = 0.3;
-  sim.sensors.motor1_velocity_noise_rad_per_s = 0.01;
-  sim.sensors.motor2_velocity_noise_rad_per_s = 0.2;
-  sim.sensors.link_velocity_noise_rad_per_s = 0.005;
+  // The closed-loop tier's plant (elastica truth, quantised encoders, seeded noise) with a stiff
+  // wall at 0.35 rad for the torque phase.
+  sim::PlantSimConfig sim = testing::NoisySimConfig();
   sim.environment.kind = static_cast<int>(sim::EnvironmentKind::kWall);
   sim.environment.wall.angle_rad = 0.35;
   sim.environment.wall.direction = 1.0;
