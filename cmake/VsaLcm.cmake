@@ -13,6 +13,18 @@ foreach(_vsa_lcm_target IN ITEMS lcm lcm-gen lcm-coretypes lcm-java)
   endif()
 endforeach()
 
+# Cross builds (cmake/toolchains/aarch64-linux-gnu.cmake) find the target's wheel, whose lcm-gen is
+# a target program: generate with the host's instead (the generated code is the same).
+if(CMAKE_CROSSCOMPILING)
+  set(VSA_HOST_LCM_GEN "" CACHE FILEPATH "The host's lcm-gen, for cross builds")
+  if(NOT EXISTS "${VSA_HOST_LCM_GEN}")
+    message(FATAL_ERROR "cross build: set VSA_HOST_LCM_GEN to the host's lcm-gen "
+                        "(the host venv's site-packages/bin/lcm-gen), got '${VSA_HOST_LCM_GEN}'")
+  endif()
+  set_target_properties(lcm-gen PROPERTIES IMPORTED_LOCATION "${VSA_HOST_LCM_GEN}"
+                                           IMPORTED_LOCATION_RELEASE "${VSA_HOST_LCM_GEN}")
+endif()
+
 find_package(Java 17 COMPONENTS Development QUIET)
 include(CMakeDependentOption)
 cmake_dependent_option(VSA_LCM_JAVA "Build the Java jar of the LCM types (for lcm-spy)" ON
