@@ -23,6 +23,19 @@ if(Python3_Interpreter_FOUND)
   endforeach()
 endif()
 
+# Cross builds (preset board-aarch64): the board's firmware through the emulator against the host's
+# plant (VSA_HOST_PLANT, a host-built vsa_sim_plant) over udpm in a private network namespace. The
+# lcm_* scenarios above start the build's programs directly, which an aarch64 build cannot do here.
+set(VSA_HOST_PLANT "" CACHE FILEPATH "Cross builds: a host-built vsa_sim_plant for the cross integration test")
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR AND EXISTS "${VSA_HOST_PLANT}")
+  add_test(NAME cross_lockstep
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cross_lockstep.sh "${VSA_HOST_PLANT}"
+                   ${PROJECT_SOURCE_DIR}/host_tools/config/default_actuator.yaml
+                   ${PROJECT_SOURCE_DIR}/host_tools/config/sim_plant.yaml 2000
+                   -- ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:vsa_firmware>)
+  set_tests_properties(cross_lockstep PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
+
 if(VSA_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
