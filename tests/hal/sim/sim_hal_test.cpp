@@ -155,7 +155,9 @@ TEST_F(SimHalTest, LockstepWithoutAnAnswerReportsStaleAndLostAndKeepsTheLastValu
 TEST_F(SimHalTest, LockstepResendsACommandWhoseAnswerDoesNotCome) {
   plant_.PublishFeedback(0);
   SimHalOptions options = Lockstep();
-  options.lockstep_resend_s = 0.001;
+  // Resends every 10 ms: at 1 ms a slow I/O thread (qemu-user, a loaded host) let them fill the
+  // send ring, and the answer came with kHealthTxOverrun (seen on the aarch64 tier).
+  options.lockstep_resend_s = 0.01;
   SimHal dut(lcm_, options);
   const char* reason = nullptr;
   ASSERT_TRUE(dut.Start(&reason)) << reason;
