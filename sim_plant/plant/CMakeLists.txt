@@ -7,6 +7,7 @@ add_library(vsa_plant
   src/environment.cpp
   src/gaussian_noise.cpp
   src/plant.cpp
+  src/plant_faults.cpp
   src/plant_sim_config.cpp
   src/plant_spring_factory.cpp
   src/sensor_model.cpp

@@ -81,8 +81,11 @@ void DriveBank::StepPlant(double dt_s) {
 
 void DriveBank::PushCyclic(bool estimates, bool torques, DriveFrames* out) {
   for (int i = 0; i < kNodes; ++i) {
-    if (silent_[i]) continue;
-    if (estimates) nodes_[i].PushEstimates(out);
+    if (silent(i)) continue;
+    const sim::FaultEvent* drop = faults_ != nullptr ? faults_->Active(sim::FaultKind::kDrop, fault_cycle_, i) : nullptr;
+    const bool dropped = drop != nullptr && sim::FaultChance(faults_->seed, 1u + static_cast<std::uint64_t>(i),
+                                                             fault_cycle_, drop->value);
+    if (estimates && !dropped) nodes_[i].PushEstimates(out);
     if (torques && nodes_[i].has_motor()) nodes_[i].PushTorques(out);
   }
 }
@@ -94,18 +97,23 @@ void DriveBank::OnFrame(const CanFrame& frame, std::uint64_t now_us, DriveFrames
     ++stats_.unknown_node;
     return;
   }
-  if (silent_[index]) return;  // unplugged: the frame never reaches it
+  if (faults_ != nullptr && index == 0 && odrive::CmdOf(frame.id) == static_cast<std::uint8_t>(odrive::Cmd::kSetInputTorque)) {
+    ++fault_cycle_;  // one a cycle from the firmware, heard or not
+    ApplyFaults();
+  }
+  if (silent(index)) return;  // unplugged: the frame never reaches it
   nodes_[index].OnFrame(frame, now_us, out);
   if (timing_ != DriveTiming::kLockstep) return;
   // Lockstep: step once every listening motor node has a new torque input.
   bool any_motor = false;
   for (int i = 0; i < kNodes; ++i) {
-    if (!nodes_[i].has_motor() || silent_[i]) continue;
+    if (!nodes_[i].has_motor() || silent(i)) continue;
     any_motor = true;
     if (nodes_[i].torque_inputs() == torque_inputs_at_step_[i]) return;
   }
   if (!any_motor) return;
   for (int i = 0; i < kNodes; ++i) torque_inputs_at_step_[i] = nodes_[i].torque_inputs();
+  plant_->SetCycle(fault_cycle_);
   StepPlant(step_s_);
   PushCyclic(true, torques_every_steps_ != 0 && stats_.steps % torques_every_steps_ == 0, out);
 }
@@ -130,7 +138,7 @@ void DriveBank::Advance(std::uint64_t now_us, DriveFrames* out) {
     PushCyclic(estimates, torques, out);
   }
   for (int i = 0; i < kNodes; ++i) {
-    if (silent_[i]) {
+    if (silent(i)) {
       DriveFrames unheard;  // its heartbeats go nowhere
       nodes_[i].Tick(now_us, &unheard);
     } else {
@@ -166,6 +174,33 @@ void DriveBank::InjectError(int index, std::uint32_t bits) {
 
 void DriveBank::SetPersistentError(int index, std::uint32_t bits) {
   if (index >= 0 && index < kNodes) nodes_[index].SetPersistentError(bits);
+}
+
+void DriveBank::ApplyFaults() {
+  const std::int64_t c = fault_cycle_;
+  for (int i = 0; i < kNodes; ++i) {
+    bool silent = false;
+    for (sim::FaultKind kind : {sim::FaultKind::kDeath, sim::FaultKind::kBusOff, sim::FaultKind::kSilent}) {
+      if (faults_->Active(kind, c, i) != nullptr) silent = true;
+    }
+    if (silent != fault_silent_[i]) {
+      fault_silent_[i] = silent;
+      // A node that comes back must not count torque inputs from before as a new pair.
+      for (int j = 0; j < kNodes; ++j) torque_inputs_at_step_[j] = nodes_[j].torque_inputs();
+    }
+    const sim::FaultEvent* refuse = faults_->Active(sim::FaultKind::kRefuseClosedLoop, c, i);
+    if ((refuse != nullptr) != refusing_[i]) {
+      refusing_[i] = refuse != nullptr;
+      nodes_[i].SetPersistentError(refuse != nullptr ? static_cast<std::uint32_t>(refuse->value) : 0u);
+    }
+  }
+  for (int k = 0; k < faults_->size(); ++k) {
+    const sim::FaultEvent& e = faults_->event(k);
+    if (e.kind != sim::FaultKind::kAxisError || e.from_cycle != c) continue;
+    for (int i = 0; i < kNodes; ++i) {
+      if (e.Hits(i)) nodes_[i].InjectError(static_cast<std::uint32_t>(e.value));
+    }
+  }
 }
 
 std::uint32_t DriveBank::frames_ignored() const {

@@ -43,6 +43,7 @@ struct Options {
   bool small_spring = false;
   bool control_stdin = false;
   double duration_s = 0.0;
+  std::string faults;
 };
 
 // CLI11 runs the check on the text before converting it; its message reads "--flag: <this>".
@@ -85,6 +86,8 @@ void Describe(CLI::App& app, Options& o) {
                "read test-control commands from stdin, answer on stdout\n"
                "(silence|resume TARGET, error|fault TARGET BITS, repair TARGET,\n"
                "stats, quit; EOF quits)");
+  app.add_option("--faults", o.faults, "lockstep: faults on purpose, keyed to the cycle (a schedule vsa scenario writes)")
+      ->type_name("FILE");
   app.add_option("--duration", o.duration_s, "exit after S seconds (default: run until SIGINT/SIGTERM)")
       ->type_name("S")
       ->check(Positive());
@@ -122,14 +125,21 @@ int ParseArgs(int argc, char** argv, Options* o, std::string* usage, std::string
 }
 
 // The in-process plant, as the drives see it.
+// The in-process plant, as the drives see it, with the plant-level faults of a schedule.
 class PlantAdapter final : public DrivenPlant {
  public:
-  explicit PlantAdapter(sim::Plant* plant) : plant_(plant) {}
-  void Step(double dt_s, const sim::DriveInput& input) override { plant_->Step(dt_s, input); }
-  sim::SensorReadings Sense() override { return plant_->Sense(); }
+  PlantAdapter(sim::Plant* plant, const sim::FaultSchedule& faults) : plant_(plant), faults_(faults) {}
+  void Step(double dt_s, const sim::DriveInput& input) override {
+    faults_.BeforeStep(cycle_, plant_);
+    plant_->Step(dt_s, input);
+  }
+  sim::SensorReadings Sense() override { return cycle_ > 0 ? faults_.Apply(cycle_, plant_->Sense()) : plant_->Sense(); }
+  void SetCycle(std::int64_t cycle) override { cycle_ = cycle; }
 
  private:
   sim::Plant* plant_;
+  sim::PlantFaults faults_;
+  std::int64_t cycle_ = 0;
 };
 
 timespec ToTimespec(std::uint64_t us) {
@@ -214,11 +224,23 @@ int Run(const Options& o) {
     return 2;
   }
   sim::Plant plant(actuator.config, sim.config, *spring);
-  PlantAdapter driven(&plant);
+  sim::FaultSchedule faults;
+  if (!o.faults.empty()) {
+    if (!o.lockstep) {
+      std::fprintf(stderr, "vsa_can_drives: --faults: only with --lockstep\n");
+      return 2;
+    }
+    if (!sim::LoadFaultSchedule(o.faults, &faults, &error)) {
+      std::fprintf(stderr, "vsa_can_drives: %s\n", error.c_str());
+      return 2;
+    }
+  }
+  PlantAdapter driven(&plant, faults);
 
   const double control_period_s = 1.0 / actuator.config.control.rate_hz;
   const double step_s = o.lockstep ? control_period_s : (o.tick_hz > 0.0 ? 1.0 / o.tick_hz : control_period_s);
   DriveBank bank(bus.config, o.lockstep ? DriveTiming::kLockstep : DriveTiming::kRealTime, step_s, &driven);
+  if (!faults.empty()) bank.SetFaults(&faults);
 
   CanSocket socket;
   const std::uint8_t nodes[3] = {static_cast<std::uint8_t>(bus.config.nodes.motor1_node_id),
@@ -242,6 +264,11 @@ int Run(const Options& o) {
   std::string pending;
   bool running = true;
   while (running && g_stop == 0) {
+    if (!faults.empty() && faults.Active(sim::FaultKind::kDeath, bank.fault_cycle()) != nullptr) {
+      std::fprintf(stderr, "vsa_can_drives: death (a scheduled fault) at cycle %lld\n",
+                   static_cast<long long>(bank.fault_cycle()));
+      break;  // the drives gone: no frames, ever again
+    }
     if (o.lockstep) {
       // Event-driven: wake on a frame, a control line, or the next heartbeat / watchdog deadline.
       pollfd fds[2] = {{socket.fd(), POLLIN, 0}, {STDIN_FILENO, POLLIN, 0}};

@@ -15,6 +15,7 @@
 #include "vsa/plant_server/server_args.h"
 #include "vsa/sim/plant.h"
 #include "vsa/sim/plant_config_file.h"
+#include "vsa/sim/plant_faults.h"
 #include "vsa/sim/plant_spring_factory.h"
 
 namespace {
@@ -64,6 +65,13 @@ int main(int argc, char** argv) {
   options.duration_s = args.duration_s;
   if (options.state_rate_hz > options.rate_hz) {
     return Fail("--state-rate-hz: must be at most the control rate " + std::to_string(options.rate_hz) + " Hz");
+  }
+
+  sim::FaultSchedule faults;
+  if (!args.faults_path.empty()) {
+    if (args.clock != plant_server::Clock::kLockstep) return Fail("--faults: only with --clock lockstep");
+    if (!sim::LoadFaultSchedule(args.faults_path, &faults, &error)) return Fail(error);
+    options.faults = &faults;
   }
 
   const std::string url = args.lcm_url.empty() ? kDefaultLcmUrl : args.lcm_url;

@@ -34,7 +34,9 @@ PlantServer::PlantServer(lcm::LCM& lcm, sim::Plant& plant, const PlantServerOpti
       plant_(plant),
       options_(options),
       period_s_(1.0 / options.rate_hz),
-      state_decimation_(Decimation(options.rate_hz, options.state_rate_hz)) {}
+      state_decimation_(Decimation(options.rate_hz, options.state_rate_hz)) {
+  if (options.faults != nullptr) plant_faults_.emplace(*options.faults);
+}
 
 PlantServer::~PlantServer() {
   if (subscription_ != nullptr) lcm_.unsubscribe(subscription_);
@@ -71,27 +73,73 @@ void PlantServer::Apply(const sim::DriveInput& input, std::int64_t cycle) {
   applied_ = true;
   stats_.last_cycle = cycle;
   if (options_.clock == Clock::kLockstep) {
-    if (repeat) {
-      ++stats_.repeats;
-      SendFeedback();
+    const sim::FaultSchedule* f = options_.faults;
+    if (f != nullptr && f->Active(sim::FaultKind::kDeath, cycle) != nullptr) {
+      stats_.dead = true;  // no answer, ever again
       return;
     }
-    StepAndPublish(1, input);
+    const bool withheld = Withheld(cycle);
+    if (repeat) {
+      ++stats_.repeats;
+      if (withheld) {
+        ++stats_.answers_withheld;
+      } else {
+        SendFeedback();
+      }
+      return;
+    }
+    enable_requested_ = input.enable;
+    sim::DriveInput applied = input;
+    // A drive refusing closed loop stays idle: no torque from either.
+    if (f != nullptr && f->Active(sim::FaultKind::kRefuseClosedLoop, cycle) != nullptr) applied.enable = false;
+    if (plant_faults_) plant_faults_->BeforeStep(cycle, &plant_);
+    if (withheld) ++stats_.answers_withheld;
+    StepAndPublish(1, applied, !withheld);
   } else {
     held_ = input;
   }
 }
 
-void PlantServer::StepAndPublish(int periods, const sim::DriveInput& input) {
+bool PlantServer::Withheld(std::int64_t cycle) const {
+  const sim::FaultSchedule* f = options_.faults;
+  if (f == nullptr) return false;
+  if (f->Active(sim::FaultKind::kSilent, cycle) != nullptr) return true;
+  const sim::FaultEvent* drop = f->Active(sim::FaultKind::kDrop, cycle);
+  return drop != nullptr && sim::FaultChance(f->seed, 1, cycle, drop->value);
+}
+
+void PlantServer::ApplyTransportFaults(std::int64_t cycle, bool enable, Feedback* feedback) const {
+  const sim::FaultSchedule* f = options_.faults;
+  if (f == nullptr) return;
+  for (int i = 0; i < 3; ++i) {
+    if (const sim::FaultEvent* e = f->Active(sim::FaultKind::kAxisError, cycle, i)) {
+      feedback->drive_error[i] |= static_cast<std::uint32_t>(e->value);
+      feedback->health |= kHealthDriveFault;
+    }
+  }
+  if (enable && f->Active(sim::FaultKind::kRefuseClosedLoop, cycle) != nullptr) {
+    feedback->health |= kHealthDriveNotReady;
+  }
+}
+
+void PlantServer::StepAndPublish(int periods, const sim::DriveInput& input, bool publish) {
   for (int i = 0; i < periods; ++i) {
     plant_.Step(period_s_, input);
     ++stats_.steps;
     if (state_decimation_ > 0 && stats_.steps % static_cast<std::uint64_t>(state_decimation_) == 0) SendState();
   }
   // Sense exactly once per answer: the sensors' noise and latency advance with each call.
-  const vsa_lcm::plant_feedback_t message = lcm_bridge::ToLcm(sim::ToFeedback(plant_.Sense()), stats_.last_cycle);
+  sim::SensorReadings readings = plant_.Sense();
+  Feedback feedback;
+  if (plant_faults_ && applied_) {
+    feedback = sim::ToFeedback(plant_faults_->Apply(stats_.last_cycle, readings));
+    ApplyTransportFaults(stats_.last_cycle, enable_requested_, &feedback);
+  } else {
+    feedback = sim::ToFeedback(readings);
+  }
+  const vsa_lcm::plant_feedback_t message = lcm_bridge::ToLcm(feedback, stats_.last_cycle);
   feedback_size_ = message.encode(feedback_bytes_.data(), 0, static_cast<int>(feedback_bytes_.size()));
-  SendFeedback();
+  if (publish) SendFeedback();
 }
 
 void PlantServer::SendFeedback() {
@@ -125,11 +173,11 @@ bool PlantServer::DurationReached() const {
 void PlantServer::RunLockstep(const std::atomic<bool>& stop) {
   const int beacon_ms = std::max(1, static_cast<int>(std::lround(options_.beacon_period_s * 1e3)));
   pollfd fd{lcm_.getFileno(), POLLIN, 0};
-  while (!stop.load(std::memory_order_relaxed) && !DurationReached()) {
+  while (!stop.load(std::memory_order_relaxed) && !DurationReached() && !stats_.dead) {
     const int ready = poll(&fd, 1, beacon_ms);
     if (ready > 0) {
       lcm_.handleTimeout(0);  // a command: one step and its answer, in OnCommand
-    } else if (ready == 0) {
+    } else if (ready == 0 && !(applied_ && Withheld(stats_.last_cycle))) {
       SendFeedback();  // nobody is driving: say where the plant is
       ++stats_.beacons;
     }

@@ -77,6 +77,9 @@ void Describe(CLI::App& app, ServerArgs& a) {
                  "exit after S seconds of plant time (default: run until SIGINT/SIGTERM)")
       ->type_name("S")
       ->check(Number("a number > 0 (seconds)", AboveZero));
+  app.add_option("--faults", a.faults_path,
+                 "lockstep: faults on purpose, keyed to the cycle (a schedule vsa scenario writes)")
+      ->type_name("FILE");
   app.footer("Bad arguments exit with status 2, naming the option and what it allows.");
 }
 

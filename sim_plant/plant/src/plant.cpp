@@ -58,6 +58,7 @@ ConfigError Plant::Reset(const InitialStateConfig& initial) {
   clock_substeps_ = 0;
   drive1_.Reset();
   drive2_.Reset();
+  disturbance_ = PlantDisturbance{};
   sensors_.Reset(Sample());
   Publish();
   return {};
@@ -104,7 +105,7 @@ Plant::Vector6 Plant::Derivative(double t_s, const Vector6& x, double tau_m1_Nm,
   const double tau_screw_Nm = ScrewTorque_Nm(spring.F_ax_N, x[kDqm2]);
   const double tau_roller_stop_Nm = RollerStop_N(x_r_m, dx_r_m_per_s) * screw_m_per_rad_;
   const double tau_link_stop_Nm = LinkStop_Nm(x[kQl], x[kDql]);
-  const double tau_env_Nm = environment_.Torque_Nm(t_s, x[kQl], x[kDql]);
+  const double tau_env_Nm = environment_.Torque_Nm(t_s, x[kQl], x[kDql]) + disturbance_.link_torque_Nm;
 
   Vector6 dx;
   dx[kQm1] = x[kDqm1];
@@ -128,6 +129,10 @@ void Plant::Substep(double h_s) {
   const Vector6 k3 = Derivative(time_s_ + half, x_ + half * k2, m1.mid_Nm, m2.mid_Nm, nullptr);
   const Vector6 k4 = Derivative(time_s_ + h_s, x_ + h_s * k3, m1.end_Nm, m2.end_Nm, nullptr);
   x_ += (h_s / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  if (disturbance_.screw_jammed) {
+    x_[kQm2] = jam_q_m2_rad_;
+    x_[kDqm2] = 0.0;
+  }
   ++substeps_;
   // Counted from the last change of h, so the clock does not drift by round-off.
   ++clock_substeps_;
@@ -158,6 +163,11 @@ void Plant::Step(double dt_s, const DriveInput& command) {
 }
 
 SensorReadings Plant::Sense() { return sensors_.Sense(); }
+
+void Plant::SetDisturbance(const PlantDisturbance& disturbance) {
+  if (disturbance.screw_jammed && !disturbance_.screw_jammed) jam_q_m2_rad_ = x_[kQm2];
+  disturbance_ = disturbance;
+}
 
 SensorSample Plant::Sample() const {
   SensorSample s;

@@ -9,6 +9,7 @@
 
 #include "vsa/can/can_bus_config.h"
 #include "vsa/can_drives/odrive_axis_emulator.h"
+#include "vsa/sim/plant_faults.h"
 #include "vsa/sim/plant_io.h"
 
 namespace vsa {
@@ -22,6 +23,8 @@ class DrivenPlant {
   virtual void Step(double dt_s, const sim::DriveInput& input) = 0;
   /// What the encoders and current sensors report now.
   virtual sim::SensorReadings Sense() = 0;
+  /// The control cycle the next Step belongs to (faults on purpose are keyed to it).
+  virtual void SetCycle(std::int64_t /*cycle*/) {}
 };
 
 /// How the plant advances.
@@ -63,9 +66,15 @@ class DriveBank {
   void InjectError(int index, std::uint32_t bits);
   /// A fault that survives Clear_Errors on one node until set to 0 (SetPersistentError).
   void SetPersistentError(int index, std::uint32_t bits);
+  /// Lockstep: faults on purpose from a schedule (borrowed; null: none), keyed to the control
+  /// cycle, counted as the Set_Input_Torque frames motor 1's node id is sent (heard or not):
+  /// death, silent, bus_off (nodes silent), drop (estimate frames lost), axis_error (raised once),
+  /// refuse_closed_loop (a persistent error for the window).
+  void SetFaults(const sim::FaultSchedule* faults) { faults_ = faults; }
+  std::int64_t fault_cycle() const { return fault_cycle_; }
 
   const OdriveAxisEmulator& node(int index) const { return nodes_[index]; }
-  bool silent(int index) const { return silent_[index]; }
+  bool silent(int index) const { return silent_[index] || fault_silent_[index]; }
   const DriveBankStats& stats() const { return stats_; }
   /// Frames ignored by the nodes or addressed to none (cumulative).
   std::uint32_t frames_ignored() const;
@@ -92,6 +101,11 @@ class DriveBank {
   std::uint64_t next_encoder_us_ = 0;
   std::uint64_t next_torques_us_ = 0;
   DriveBankStats stats_;
+  void ApplyFaults();
+  const sim::FaultSchedule* faults_ = nullptr;
+  std::int64_t fault_cycle_ = 0;
+  bool fault_silent_[kNodes] = {false, false, false};
+  bool refusing_[kNodes] = {false, false, false};
 };
 
 }  // namespace vsa

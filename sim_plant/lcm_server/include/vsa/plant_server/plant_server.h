@@ -7,8 +7,10 @@
 #include <string>
 
 #include <lcm/lcm-cpp.hpp>
+#include <optional>
 
 #include "vsa/sim/plant.h"
+#include "vsa/sim/plant_faults.h"
 #include "vsa/sim/plant_io.h"
 
 namespace vsa::plant_server {
@@ -26,6 +28,10 @@ struct PlantServerOptions {
   double beacon_period_s = 0.05;  ///< lockstep: while no command comes, the last feedback is re-sent
                                   ///< this often (how a firmware that starts later finds the plant)
   double duration_s = 0.0;        ///< Run returns once plant time reaches this; 0: only on stop
+  /// Lockstep: faults on purpose, keyed to the command's cycle (borrowed; null: none). The
+  /// plant-level ones through sim::PlantFaults; death, silence, dropped answers, axis errors and
+  /// a refused closed loop here (the sim wire's health bits and drive errors).
+  const sim::FaultSchedule* faults = nullptr;
 };
 
 /// What the server has done; read it from the thread that runs it, or after Run returns.
@@ -41,6 +47,8 @@ struct PlantServerStats {
   std::uint64_t dropped_periods = 0;///< real time: periods not simulated (more behind than kMaxCatchUp)
   std::int64_t last_cycle = 0;      ///< cycle of the last motor command applied
   double lateness_max_s = 0.0;      ///< real time: worst wake-up lateness
+  std::uint64_t answers_withheld = 0;  ///< faults: answers not sent (silent, dropped)
+  bool dead = false;                ///< faults: death reached; Run returns
 };
 
 /// The plant's LCM front end: motor commands in on VSA_MOTOR_COMMAND, feedback out on
@@ -74,7 +82,10 @@ class PlantServer {
   void RunLockstep(const std::atomic<bool>& stop);
   void RunRealtime(const std::atomic<bool>& stop);
   // Simulates `periods` control periods with `command`, then senses and publishes.
-  void StepAndPublish(int periods, const sim::DriveInput& input);
+  void StepAndPublish(int periods, const sim::DriveInput& input, bool publish = true);
+  // Faults: the front end's own (health bits, drive errors) on a cycle's feedback.
+  void ApplyTransportFaults(std::int64_t cycle, bool enable, Feedback* feedback) const;
+  bool Withheld(std::int64_t cycle) const;
   void SendFeedback();
   void SendState();
   bool DurationReached() const;
@@ -92,6 +103,8 @@ class PlantServer {
   int feedback_size_ = 0;         // the last feedback, encoded (beacons repeat it)
   std::array<std::uint8_t, 1024> state_bytes_{};
   PlantServerStats stats_;
+  std::optional<sim::PlantFaults> plant_faults_;
+  bool enable_requested_ = false;  // faults: the firmware asked for the drives this cycle
 };
 
 }  // namespace vsa::plant_server

@@ -22,6 +22,7 @@ struct ServerArgs {
   double wall_angle_rad = 0.0;
   bool set_external_torque = false;  ///< --external-torque NM: a constant torque on the link
   double external_torque_Nm = 0.0;
+  std::string faults_path;      ///< --faults: a fault schedule (sim::ParseFaultSchedule), lockstep only
   bool help = false;            ///< --help
 };
 

@@ -44,6 +44,12 @@ struct PlantState {
   double motor2_torque_Nm = 0.0;  ///< applied by drive 2
 };
 
+/// Loads a fault puts on the plant (plant_faults.h); none by default.
+struct PlantDisturbance {
+  double link_torque_Nm = 0.0;  ///< an impact: added to the environment's torque on the link
+  bool screw_jammed = false;    ///< the ball screw seized: motor 2's shaft held where it was
+};
+
 /// The simulated actuator. Step() integrates Eq. (1) with fixed-step RK4:
 ///   J_m1 q_m1'' + b_m1 q_m1' = tau_m1 + T
 ///   J_m2 q_m2'' + b_m2 q_m2' = tau_m2 + tau_screw + tau_roller_stop
@@ -76,6 +82,10 @@ class Plant {
   /// CheckEnvironment fails; the error's field is a path like "environment.wall.direction".
   ConfigError SetEnvironment(const EnvironmentConfig& environment);
   const EnvironmentConfig& environment() const { return environment_.config(); }
+
+  /// A fault's loads, from the next substep on (a jam holds motor 2 where it is now).
+  void SetDisturbance(const PlantDisturbance& disturbance);
+  const PlantDisturbance& disturbance() const { return disturbance_; }
 
   const PlantSpring& spring() const { return spring_; }
   /// Nominal substep length, 1 / substep_hz.
@@ -117,6 +127,8 @@ class Plant {
   double clock_origin_s_ = 0.0;
   std::uint64_t clock_substeps_ = 0;
   PlantState state_;
+  PlantDisturbance disturbance_;
+  double jam_q_m2_rad_ = 0.0;
 };
 
 }  // namespace vsa::sim

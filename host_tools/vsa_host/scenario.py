@@ -1,0 +1,654 @@
+# SPDX-License-Identifier: Apache-2.0
+"""Fault scenarios as data: a YAML file describes a session (the operator's script), what goes
+wrong when, and what the firmware must do; both plant front ends inject the faults in lockstep,
+keyed to the control cycle (vsa_sim_plant --faults, vsa_can_drives --faults).
+
+    python -m vsa_host.scenario run FILE|all [--hal sim|can|both] [--out DIR]   (host_tools/vsa scenario)
+
+A scenario (tests/scenarios/*.yaml; every key below, nothing else):
+
+    name: drive_silent                 # the table's row
+    description: ...                   # optional
+    hal: [sim, can]                    # where it applies
+    seed: 7                            # optional (default 1): drop, corrupt and noise, seeded
+    end_s: 1.2                         # firmware time the run lasts [s]
+    config: {control.feedback_timeout_s: 0.005}   # optional: actuator config overrides
+    script:                            # the operator (vsa_host.script.Step): t_s, mode, command fields
+      - {t_s: 0.05, mode: position, equilibrium_rad: 0.0, stiffness_Nm_per_rad: 100.0}
+      - {t_s: 1.0, mode: position, equilibrium_rad: 0.0, stiffness_Nm_per_rad: 100.0, clear_faults: true}
+    faults:                            # in time order
+      - {kind: silent, at_s: 0.5, until_s: 0.8, target: all}
+    expect:
+      faults: [feedback_timeout]       # the FaultBit names raised, exactly ([]: none)
+      safe: zero_torque                # zero_torque: drives disabled, no torque; hold: the watchdog's hold;
+                                       # running: still enabled, no fault
+      within_cycles: 3                 # from the first fault's cycle (operator_silent: the watchdog's due cycle)
+      resumes: true                    # after the script's clear_faults the firmware runs again
+      can: {faults: [drive], within_cycles: 5}   # optional: what differs on the CAN HAL
+
+Always checked besides: no NaN or Inf anywhere in telemetry, and a latched fault stays latched
+until a command with clear_faults (never clears itself). Bad files are refused with file:line,
+the field and what is allowed (unknown or duplicate keys, quoted numbers, unknown kinds, times out
+of order): ScenarioError.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from .paths import ROOT
+
+SCENARIOS = ROOT / "tests" / "scenarios"
+HALS = ("sim", "can")
+TARGETS = ("all", "motor1", "motor2", "link")
+SAFE = ("zero_torque", "hold", "running")
+# Fault kinds: the parameters each takes (name -> (unit text, whether required)), and the HALs that
+# can inject it. The schedule's VALUE column is the one parameter (converted to cycles for delay).
+FAULT_KINDS: dict[str, tuple[dict[str, str], tuple[str, ...]]] = {
+    "death": ({}, HALS),
+    "silent": ({}, HALS),
+    "drop": ({"percent": "number in (0, 100]"}, HALS),
+    "delay": ({"delay_ms": "number > 0 (ms), at most 64 cycles"}, ("sim",)),
+    "corrupt": ({"percent": "number in (0, 100]"}, HALS),
+    "clock_stall": ({}, ("sim",)),
+    "stuck_encoder": ({}, HALS),
+    "noisy_encoder": ({"std_rad": "number > 0 (rad)"}, HALS),
+    "jam": ({}, HALS),
+    "impact": ({"torque_Nm": "number (N m)"}, HALS),
+    "axis_error": ({"bits": "whole number > 0 (ODrive axis error bits)"}, HALS),
+    "refuse_closed_loop": ({"bits": "whole number > 0 (ODrive axis error bits)"}, HALS),
+    "bus_off": ({}, ("can",)),
+    # The operator's, in the script: no plant front end involved.
+    "operator_silent": ({}, HALS),
+    "command_flood": ({"per_cycle": "whole number >= 1 (commands a cycle)"}, HALS),
+}
+OPERATOR_KINDS = ("operator_silent", "command_flood")
+FAULT_KEYS = ("kind", "at_s", "until_s", "target")
+TOP_KEYS = {"name": True, "description": False, "hal": True, "seed": False, "end_s": True, "config": False,
+            "script": True, "faults": True, "expect": True}
+EXPECT_KEYS = ("faults", "safe", "within_cycles", "resumes", "can")
+STEP_FIELDS = {"equilibrium_rad": float, "stiffness_Nm_per_rad": float, "torque_Nm": float,
+               "sweep_k_min_Nm_per_rad": float, "sweep_k_max_Nm_per_rad": float, "sweep_period_s": float,
+               "clear_faults": bool}
+STEP_KEYS = ("t_s", "mode", "label", *STEP_FIELDS)
+FAULT_BITS = ("feedback_timeout", "drive", "bus", "deflection_limit", "roller_travel", "link_range", "overspeed",
+              "bad_feedback", "config")
+MODES = ("idle", "hold", "position", "torque", "sweep")
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be run: file:line: field: what is allowed."""
+
+
+# ---------------------------------------------------------------------------------- loading
+class _Mapping(dict):
+    """A mapping that remembers where each key and its value are (PyYAML nodes, for marks)."""
+
+    def __init__(self, node):
+        super().__init__()
+        self.node = node
+        self.key_nodes: dict = {}
+        self.value_nodes: dict = {}
+
+
+class StrictLoader(yaml.SafeLoader):
+    """A SafeLoader whose mappings refuse duplicate keys (naming both lines) and remember their
+    nodes, so every later check can say file:line."""
+
+    def construct_mapping(self, node, deep=False):
+        if not isinstance(node, yaml.MappingNode):
+            return super().construct_mapping(node, deep)
+        self.flatten_mapping(node)
+        out = _Mapping(node)
+        for key_node, value_node in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if not isinstance(key, str):
+                raise ScenarioError(f"{self.name}:{key_node.start_mark.line + 1}: key {key!r}: keys are names")
+            if key in out:
+                first = out.key_nodes[key].start_mark.line + 1
+                raise ScenarioError(f"{self.name}:{key_node.start_mark.line + 1}: {key}: given twice (first at "
+                                    f"line {first}): each key once")
+            out[key] = self.construct_object(value_node, deep=True)
+            out.key_nodes[key] = key_node
+            out.value_nodes[key] = value_node
+        return out
+
+
+StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, StrictLoader.construct_mapping)
+
+
+@dataclass
+class Fault:
+    kind: str
+    at_s: float
+    until_s: float | None = None  # None: to the end
+    target: str = "all"
+    params: dict = field(default_factory=dict)
+    line: int = 0
+
+
+@dataclass
+class Expect:
+    faults: list[str]
+    safe: str
+    within_cycles: int
+    resumes: bool = False
+
+
+@dataclass
+class Scenario:
+    path: Path
+    name: str
+    hal: list[str]
+    seed: int
+    end_s: float
+    script: list  # vsa_host.script.Step
+    faults: list[Fault]
+    expect: dict[str, Expect]  # by HAL
+    description: str = ""
+    config: dict = field(default_factory=dict)
+
+
+class _Checker:
+    def __init__(self, path: Path):
+        self.path = path
+
+    def fail(self, node, where: str, message: str):
+        line = node.start_mark.line + 1 if node is not None else 1
+        raise ScenarioError(f"{self.path}:{line}: {where}: {message}")
+
+    def mapping(self, value, node, where: str, allowed, required=()) -> _Mapping:
+        if not isinstance(value, _Mapping):
+            self.fail(node, where, "must be a mapping of keys to values")
+        for key in value:
+            if key not in allowed:
+                self.fail(value.key_nodes[key], f"{where}.{key}" if where else key,
+                          f"unknown key (allowed: {', '.join(allowed)})")
+        for key in required:
+            if key not in value:
+                self.fail(value.node, where or "scenario", f"{key} is required")
+        return value
+
+    def number(self, m: _Mapping, key: str, where: str, check=None, what: str = "a number") -> float:
+        value, node = m[key], m.value_nodes[key]
+        if isinstance(node, yaml.ScalarNode) and node.style in ("'", '"'):
+            self.fail(node, f"{where}.{key}", f"must be {what}, got the quoted string {value!r} (write the number "
+                                              "without quotes)")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            self.fail(node, f"{where}.{key}", f"must be {what}, got {value!r}")
+        if check is not None and not check(value):
+            self.fail(node, f"{where}.{key}", f"must be {what}, got {value!r}")
+        return float(value)
+
+    def whole(self, m: _Mapping, key: str, where: str, check, what: str) -> int:
+        value = self.number(m, key, where, check, what)
+        if not isinstance(m[key], int):
+            self.fail(m.value_nodes[key], f"{where}.{key}", f"must be {what}, got {m[key]!r}")
+        return int(value)
+
+    def text(self, m: _Mapping, key: str, where: str, allowed=None) -> str:
+        value, node = m[key], m.value_nodes[key]
+        if not isinstance(value, str):
+            self.fail(node, f"{where}.{key}", f"must be text{' (' + ', '.join(allowed) + ')' if allowed else ''}, "
+                                              f"got {value!r}")
+        if allowed is not None and value not in allowed:
+            self.fail(node, f"{where}.{key}", f"unknown {key} {value!r} (allowed: {', '.join(allowed)})")
+        return value
+
+    def names(self, m: _Mapping, key: str, where: str, allowed) -> list[str]:
+        value, node = m[key], m.value_nodes[key]
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            self.fail(node, f"{where}.{key}", f"must be a list of names ({', '.join(allowed)})")
+        for v, n in zip(value, node.value):
+            if v not in allowed:
+                self.fail(n, f"{where}.{key}", f"unknown name {v!r} (allowed: {', '.join(allowed)})")
+        return list(value)
+
+    def items(self, m: _Mapping, key: str) -> list[tuple]:
+        value, node = m[key], m.value_nodes[key]
+        if not isinstance(value, list):
+            self.fail(node, key, "must be a list")
+        return list(zip(value, node.value))
+
+
+def loads(text: str, path: Path | str = "<scenario>") -> Scenario:
+    """The scenario in `text`; ScenarioError (file:line: field: what is allowed) if it is bad."""
+    from . import script
+
+    path = Path(path)
+    loader = StrictLoader(text)
+    loader.name = str(path)
+    try:
+        data = loader.get_single_data()
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        raise ScenarioError(f"{path}:{mark.line + 1 if mark else 1}: not valid YAML: "
+                            f"{getattr(e, 'problem', None) or e}") from None
+    finally:
+        loader.dispose()
+    c = _Checker(path)
+    if not isinstance(data, _Mapping):
+        raise ScenarioError(f"{path}:1: scenario: must be a mapping (keys: {', '.join(TOP_KEYS)})")
+    top = c.mapping(data, data.node, "", list(TOP_KEYS), [k for k, req in TOP_KEYS.items() if req])
+    name = c.text(top, "name", "")
+    hals = c.names(top, "hal", "", HALS)
+    if not hals:
+        c.fail(top.value_nodes["hal"], "hal", f"name at least one HAL ({', '.join(HALS)})")
+    seed = c.whole(top, "seed", "", lambda v: v >= 0, "a whole number >= 0") if "seed" in top else 1
+    end_s = c.number(top, "end_s", "", lambda v: v > 0, "a number > 0 (s)")
+    description = c.text(top, "description", "") if "description" in top else ""
+    config: dict = {}
+    if "config" in top:
+        cm = top["config"]
+        if not isinstance(cm, _Mapping):
+            c.fail(top.value_nodes["config"], "config", "must be a mapping of dotted config keys to numbers")
+        for key in cm:
+            config[key] = c.number(cm, key, "config")
+
+    steps = []
+    last = 0.0
+    for i, (item, node) in enumerate(c.items(top, "script")):
+        where = f"script[{i}]"
+        m = c.mapping(item, node, where, STEP_KEYS, ("t_s", "mode"))
+        t_s = c.number(m, "t_s", where, lambda v: v >= 0, "a number >= 0 (s)")
+        if t_s < last:
+            c.fail(m.value_nodes["t_s"], f"{where}.t_s", f"{t_s:g} s comes before the previous step's {last:g} s: "
+                                                         "steps are in time order")
+        if t_s > end_s:
+            c.fail(m.value_nodes["t_s"], f"{where}.t_s", f"{t_s:g} s is past end_s {end_s:g} s")
+        last = t_s
+        mode = c.text(m, "mode", where, MODES)
+        fields = {}
+        for key, kind in STEP_FIELDS.items():
+            if key not in m:
+                continue
+            if kind is bool:
+                if not isinstance(m[key], bool):
+                    c.fail(m.value_nodes[key], f"{where}.{key}", f"must be true or false, got {m[key]!r}")
+                fields[key] = m[key]
+            else:
+                fields[key] = c.number(m, key, where)
+        steps.append(script.Step(t_s, mode, fields, c.text(m, "label", where) if "label" in m else ""))
+    if not steps:
+        c.fail(top.value_nodes["script"], "script", "needs at least one step (the operator's first command)")
+
+    faults = []
+    last = 0.0
+    for i, (item, node) in enumerate(c.items(top, "faults")):
+        where = f"faults[{i}]"
+        if not isinstance(item, _Mapping) or "kind" not in item:
+            c.fail(node, where, f"must be a mapping with a kind ({', '.join(FAULT_KINDS)})")
+        kind = c.text(item, "kind", where, list(FAULT_KINDS))
+        params, hals_of_kind = FAULT_KINDS[kind]
+        m = c.mapping(item, node, where, [*FAULT_KEYS, *params], ("kind", "at_s", *params))
+        at_s = c.number(m, "at_s", where, lambda v: v >= 0, "a number >= 0 (s)")
+        if at_s < last:
+            c.fail(m.value_nodes["at_s"], f"{where}.at_s", f"{at_s:g} s comes before the previous fault's {last:g} s: "
+                                                           "faults are in time order")
+        if at_s > end_s:
+            c.fail(m.value_nodes["at_s"], f"{where}.at_s", f"{at_s:g} s is past end_s {end_s:g} s")
+        last = at_s
+        until_s = None
+        if "until_s" in m:
+            until_s = c.number(m, "until_s", where, lambda v: v > at_s, f"a number > at_s {at_s:g} (s)")
+        target = c.text(m, "target", where, TARGETS) if "target" in m else "all"
+        values = {}
+        for p, what in params.items():
+            if what.startswith("whole"):
+                values[p] = c.whole(m, p, where, lambda v: v >= 1, what)
+            elif p == "percent":
+                values[p] = c.number(m, p, where, lambda v: 0 < v <= 100, what)
+            elif p == "torque_Nm":
+                values[p] = c.number(m, p, where, None, what)
+            else:
+                values[p] = c.number(m, p, where, lambda v: v > 0, what)
+        missing = [h for h in hals if h not in hals_of_kind]
+        if missing:
+            c.fail(m.value_nodes["kind"], f"{where}.kind", f"{kind} cannot be injected on {', '.join(missing)} "
+                                                           f"(it applies to: {', '.join(hals_of_kind)})")
+        faults.append(Fault(kind, at_s, until_s, target, values, node.start_mark.line + 1))
+
+    em = c.mapping(top["expect"], top.value_nodes["expect"], "expect", EXPECT_KEYS, ("faults", "safe", "within_cycles"))
+
+    def expect_from(m: _Mapping, where: str, base: Expect | None) -> Expect:
+        got = Expect(list(base.faults), base.safe, base.within_cycles, base.resumes) if base else Expect([], "zero_torque", 0)
+        if "faults" in m:
+            got.faults = c.names(m, "faults", where, FAULT_BITS)
+        if "safe" in m:
+            got.safe = c.text(m, "safe", where, SAFE)
+        if "within_cycles" in m:
+            got.within_cycles = c.whole(m, "within_cycles", where, lambda v: v >= 0, "a whole number >= 0 (cycles)")
+        if "resumes" in m:
+            if not isinstance(m["resumes"], bool):
+                c.fail(m.value_nodes["resumes"], f"{where}.resumes", f"must be true or false, got {m['resumes']!r}")
+            got.resumes = m["resumes"]
+        return got
+
+    base = expect_from(em, "expect", None)
+    expect = {h: base for h in HALS}
+    if "can" in em:
+        cm = c.mapping(em["can"], em.value_nodes["can"], "expect.can", [k for k in EXPECT_KEYS if k != "can"])
+        expect["can"] = expect_from(cm, "expect.can", base)
+    if any(e.resumes for e in expect.values()) and not any(s.fields.get("clear_faults") for s in steps):
+        c.fail(em.value_nodes.get("resumes", em.node), "expect.resumes", "needs a script step with clear_faults: true")
+    return Scenario(path, name, hals, seed, end_s, steps, faults, expect, description, config)
+
+
+def load(path: Path | str) -> Scenario:
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise ScenarioError(f"{path}: cannot read: {e.strerror}") from None
+    return loads(text, path)
+
+
+def shipped() -> list[Path]:
+    return sorted(SCENARIOS.glob("*.yaml"))
+
+
+# ---------------------------------------------------------------------------------- what runs
+def cycle_of(t_s: float, rate_hz: float) -> int:
+    from . import script
+
+    return script.cycle_of(t_s, rate_hz)
+
+
+def schedule_text(scn: Scenario, rate_hz: float) -> str:
+    """The plant front ends' fault schedule (vsa::sim::ParseFaultSchedule): one line a fault."""
+    lines = [f"# {scn.name}: written by vsa_host.scenario", f"seed {scn.seed}"]
+    for f in scn.faults:
+        if f.kind in OPERATOR_KINDS:
+            continue
+        value = {"drop": f.params.get("percent"), "corrupt": f.params.get("percent"),
+                 "delay": round(f.params.get("delay_ms", 0) * 1e-3 * rate_hz),
+                 "noisy_encoder": f.params.get("std_rad"), "impact": f.params.get("torque_Nm"),
+                 "axis_error": f.params.get("bits"), "refuse_closed_loop": f.params.get("bits")}.get(f.kind) or 0
+        until = cycle_of(f.until_s, rate_hz) if f.until_s is not None else 0
+        lines.append(f"{f.kind} {cycle_of(f.at_s, rate_hz)} {until} {f.target} {value!r}")
+    return "\n".join(lines) + "\n"
+
+
+def operator_script(scn: Scenario, rate_hz: float) -> tuple[list, float]:
+    """The operator's steps with the operator's faults worked in, and where its heartbeats end."""
+    import random
+
+    from . import script
+
+    steps = list(scn.script)
+    end_s = scn.end_s
+    for f in scn.faults:
+        if f.kind == "operator_silent":
+            # Nothing after at_s: no steps, no heartbeats (the script's end is its last word).
+            steps = [s for s in steps if s.t_s < f.at_s]
+            end_s = min(end_s, f.at_s)
+        elif f.kind == "command_flood":
+            rng = random.Random(scn.seed)
+            until = f.until_s if f.until_s is not None else scn.end_s
+            n = int(round((until - f.at_s) * rate_hz))
+            flood = []
+            for i in range(n):
+                t = f.at_s + i / rate_hz
+                for _ in range(f.params["per_cycle"]):
+                    pick = rng.random()
+                    if pick < 0.1:  # not finite: refused
+                        fields = {"equilibrium_rad": float("nan"), "stiffness_Nm_per_rad": 100.0}
+                    elif pick < 0.2:  # out of range: clamped
+                        fields = {"equilibrium_rad": 0.0, "stiffness_Nm_per_rad": rng.uniform(1e4, 1e6)}
+                    else:
+                        fields = {"equilibrium_rad": rng.uniform(-0.2, 0.2),
+                                  "stiffness_Nm_per_rad": rng.uniform(50.0, 300.0)}
+                    flood.append(script.Step(t, "position", fields, "flood"))
+            steps = sorted(steps + flood, key=lambda s: s.t_s)
+    return steps, end_s
+
+
+def safe_from_cycle(scn: Scenario, rate_hz: float, watchdog_s: float) -> int:
+    """The cycle "cycles to safe" counts from: the first fault's (operator_silent: the watchdog's due cycle)."""
+    f = scn.faults[0]
+    if f.kind == "operator_silent":
+        return cycle_of(f.at_s + watchdog_s, rate_hz)
+    return cycle_of(f.at_s, rate_hz)
+
+
+@dataclass
+class Result:
+    scenario: str
+    hal: str
+    raised: list[str]
+    cycles_to_safe: int | None
+    within_cycles: int
+    safe: str
+    failures: list[str] = field(default_factory=list)
+    wall_s: float = 0.0
+
+    @property
+    def passed(self) -> bool:
+        return not self.failures
+
+
+def evaluate(scn: Scenario, hal: str, tel: dict, rate_hz: float, watchdog_s: float) -> Result:
+    """Checks a run's telemetry (columns, every cycle) against the scenario's expectations."""
+    import numpy as np
+
+    from . import telemetry
+
+    e = scn.expect[hal]
+    r = Result(scn.name, hal, [], None, e.within_cycles, e.safe)
+    cycles = np.asarray(tel["cycle"], dtype=np.int64)
+    if not len(cycles):
+        r.failures.append("no telemetry")
+        return r
+    # No NaN anywhere.
+    for name, col in tel.items():
+        a = np.asarray(col)
+        if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
+            i = int(np.nonzero(~np.isfinite(a))[0][0])
+            r.failures.append(f"telemetry {name} not finite at cycle {int(cycles[i])}")
+    faults = np.asarray(tel["faults"], dtype=np.int64) & 0xFFFFFFFF
+    start = safe_from_cycle(scn, rate_hz, watchdog_s)
+    clears = sorted(cycle_of(s.t_s, rate_hz) for s in scn.script if s.fields.get("clear_faults"))
+    clear_after = next((c for c in clears if c > start), None)
+    before_clear = cycles < clear_after if clear_after is not None else np.ones(len(cycles), bool)
+    raised = 0
+    for bits in np.unique(faults[before_clear]):
+        raised |= int(bits)
+    r.raised = telemetry.fault_names(raised)
+    if sorted(r.raised) != sorted(e.faults):
+        r.failures.append(f"faults raised {r.raised or 'none'}, expected {e.faults or 'none'}")
+    # Latched faults clear only through clear_faults.
+    for i in range(1, len(cycles)):
+        if faults[i - 1] and not faults[i] and not any(cycles[i - 1] < c <= cycles[i] + 1 for c in clears):
+            r.failures.append(f"faults cleared themselves at cycle {int(cycles[i])} (no clear_faults there)")
+            break
+    enabled = np.asarray(tel["enabled"]) != 0
+    zero_torque = (np.asarray(tel["motor1_torque_Nm"]) == 0) & (np.asarray(tel["motor2_torque_Nm"]) == 0)
+    tripped = np.asarray(tel["watchdog_tripped"]) != 0
+    if e.safe == "zero_torque":
+        ok = ~enabled & zero_torque
+    elif e.safe == "hold":
+        ok = tripped & enabled
+    else:
+        ok = enabled & (faults == 0)
+    window = (cycles >= start) & before_clear
+    idx = np.nonzero(window)[0]
+    if not len(idx):
+        r.failures.append(f"no telemetry after the fault's cycle {start}")
+        return r
+    first = next((i for i in idx if ok[i]), None)
+    if first is None:
+        r.failures.append(f"never {e.safe} after the fault (cycle {start})")
+    else:
+        r.cycles_to_safe = int(cycles[first]) - start
+        if r.cycles_to_safe > e.within_cycles:
+            r.failures.append(f"{e.safe} only {r.cycles_to_safe} cycles after the fault, allowed {e.within_cycles}")
+        later = [i for i in idx if i >= first and not ok[i]]
+        if later:
+            r.failures.append(f"not {e.safe} again at cycle {int(cycles[later[0]])} (before any clear_faults)")
+    if e.resumes:
+        after = cycles > clear_after + 2
+        if not after.any() or faults[after].any() or not enabled[np.nonzero(after)[0][-1]]:
+            r.failures.append(f"did not resume after clear_faults at cycle {clear_after}")
+    return r
+
+
+# ---------------------------------------------------------------------------------- running
+def _control(config: Path) -> dict:
+    return yaml.safe_load(Path(config).read_text())["control"]
+
+
+def run(scn: Scenario, hal: str, out: Path) -> Result:
+    """One scenario on one HAL (inside a private namespace: netns for sim, the VM's for can)."""
+    from .options import CanSessionOptions, SessionOptions
+    from .session import Session, SessionError
+
+    started = time.monotonic()
+    log_dir = out / f"{scn.name}-{hal}"
+    log_dir.mkdir(parents=True, exist_ok=True)
+    base = CanSessionOptions() if hal == "can" else SessionOptions()
+    control = _control(base.config)
+    for k, v in scn.config.items():
+        if k.startswith("control."):
+            control[k.split(".", 1)[1]] = v
+    rate_hz = float(control["rate_hz"])
+    watchdog_s = float(control["command_watchdog_s"])
+    steps, script_end_s = operator_script(scn, rate_hz)
+    schedule = log_dir / "faults.txt"
+    schedule.write_text(schedule_text(scn, rate_hz))
+    common = dict(script=steps, script_end_s=script_end_s, log_dir=log_dir, telemetry_rate_hz=rate_hz,
+                  lockstep_watchdog_s=None, config_overrides=dict(scn.config), command_key=None)
+    if hal == "can":
+        options = CanSessionOptions(drives_args=["--faults", str(schedule)], **common)
+    else:
+        options = SessionOptions(plant_args=["--faults", str(schedule)], state_rate_hz=0.0, **common)
+    try:
+        with Session(options) as s:
+            if any(f.kind == "death" for f in scn.faults):
+                # The plant's death is the scenario: its exit is not the session's failure.
+                child = s.supervisor.find(s.plant.name)
+                if child is not None:
+                    s.supervisor.forget(child)
+                    s._dead_plant = child
+            s.wait(scn.end_s - s.now_s)
+            tel = {k: v for k, v in s.telemetry().items()}
+            dead = getattr(s, "_dead_plant", None)
+        if dead is not None:
+            dead.stop()
+    except SessionError as e:
+        r = Result(scn.name, hal, [], None, scn.expect[hal].within_cycles, scn.expect[hal].safe, [f"session: {e}"])
+        r.wall_s = time.monotonic() - started
+        return r
+    r = evaluate(scn, hal, tel, rate_hz, watchdog_s)
+    r.wall_s = time.monotonic() - started
+    return r
+
+
+def table(results: list[Result]) -> str:
+    rows = [("scenario", "HAL", "fault raised", "cycles to safe", "result")]
+    for r in results:
+        safe = f"{r.cycles_to_safe if r.cycles_to_safe is not None else '-'} ({r.safe}, <= {r.within_cycles})"
+        rows.append((r.scenario, r.hal, ", ".join(r.raised) or "none", safe,
+                     "PASS" if r.passed else "FAIL: " + "; ".join(r.failures)))
+    widths = [max(len(row[i]) for row in rows) for i in range(4)]
+    lines = []
+    for j, row in enumerate(rows):
+        lines.append("| " + " | ".join(c.ljust(widths[i]) if i < 4 else c for i, c in enumerate(row)) + " |")
+        if j == 0:
+            lines.append("|" + "|".join("-" * (w + 2) for w in widths) + "|---|")
+    return "\n".join(lines)
+
+
+def select(what: str, hal: str) -> list[tuple[Scenario, str]]:
+    paths = shipped() if what == "all" else [Path(what)]
+    if not paths:
+        raise ScenarioError(f"no scenarios in {SCENARIOS}")
+    hals = HALS if hal == "both" else (hal,)
+    out = []
+    for p in paths:
+        scn = load(p)
+        for h in hals:
+            if h in scn.hal:
+                out.append((scn, h))
+            elif what != "all":
+                raise ScenarioError(f"{p}: hal: {scn.name} does not apply to {h} (it applies to: {', '.join(scn.hal)})")
+    return out
+
+
+STAGE_VAR = "VSA_SCENARIO_STAGE"
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    ap = argparse.ArgumentParser(prog="vsa scenario", description="fault scenarios as data: run them, print a table")
+    sub = ap.add_subparsers(dest="command", required=True)
+    rp = sub.add_parser("run", help="run FILE or all shipped scenarios (tests/scenarios)")
+    rp.add_argument("what", metavar="FILE|all")
+    rp.add_argument("--hal", choices=("sim", "can", "both"), default="sim")
+    rp.add_argument("--out", type=Path, default=ROOT / "out" / "scenarios")
+    rp.add_argument("--timeout", type=int, default=1200, help="can: the VM's wall-clock limit (s)")
+    cp = sub.add_parser("check", help="load FILE|all and report refusals, running nothing")
+    cp.add_argument("what", metavar="FILE|all")
+    args = ap.parse_args(argv)
+    try:
+        if args.command == "check":
+            for p in (shipped() if args.what == "all" else [Path(args.what)]):
+                load(p)
+                print(f"{p}: ok")
+            return 0
+        selected = select(args.what, args.hal)
+    except ScenarioError as e:
+        print(f"vsa scenario: error: {e}", file=sys.stderr)
+        return 2
+    sims = [(s, h) for s, h in selected if h == "sim"]
+    cans = [(s, h) for s, h in selected if h == "can"]
+    stage = os.environ.get(STAGE_VAR, "")
+    results: list[Result] = []
+    args.out.mkdir(parents=True, exist_ok=True)
+    if stage in ("", "netns") and sims:
+        from . import netns
+
+        if stage == "" and not netns.in_private_netns():
+            # The sim runs in a private network namespace: LCM never leaves the machine.
+            cmd = netns.unshare_command(["sh", "-c", "; ".join(" ".join(c) for c in netns.LOOPBACK_SETUP)
+                                         + '; exec "$@"', "sh", sys.executable, "-m", "vsa_host.scenario", "run",
+                                         args.what, "--hal", "sim", "--out", str(args.out)])
+            code = subprocess.run(cmd, env=dict(os.environ, **{STAGE_VAR: "netns"})).returncode
+            if not cans:
+                return code
+            results_code = code
+        else:
+            for scn, hal in sims:
+                results.append(run(scn, hal, args.out))
+                print(table(results[-1:]).splitlines()[-1], file=sys.stderr, flush=True)
+            print(table(results))
+            return 0 if all(r.passed for r in results) else 1
+    else:
+        results_code = 0
+    if cans:
+        from . import can_demo
+
+        if stage == "" and not can_demo.in_private_can_netns():
+            argv_in = [sys.executable, "-m", "vsa_host.scenario", "run", args.what, "--hal", "can", "--out", str(args.out)]
+            cmd = [str(can_demo.VCAN_RUN), "--timeout", str(args.timeout), "--mem", "1024", "--share-rw", str(args.out),
+                   "--", "sh", str(ROOT / "tests" / "vcan" / "closed_loop" / "private_can.sh"), *argv_in]
+            env = dict(os.environ, **{STAGE_VAR: "vm", "PYTHONDONTWRITEBYTECODE": "1"})
+            code = subprocess.run(cmd, env=env).returncode
+            return max(code, results_code)
+        for scn, hal in cans:
+            results.append(run(scn, hal, args.out))
+            print(table(results[-1:]).splitlines()[-1], file=sys.stderr, flush=True)
+        print(table(results))
+        return 0 if all(r.passed for r in results) else 1
+    return results_code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

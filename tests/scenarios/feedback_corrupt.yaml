@@ -1,0 +1,13 @@
+# 5 % of the link's readings corrupted (a NaN position) for 0.2 s: bad feedback, drives off at once.
+name: feedback_corrupt
+hal: [sim, can]
+seed: 5
+end_s: 0.8
+script:
+  - {t_s: 0.05, mode: position, equilibrium_rad: 0.1, stiffness_Nm_per_rad: 100.0, label: hold}
+faults:
+  - {kind: corrupt, at_s: 0.5, until_s: 0.7, target: link, percent: 5}
+expect:
+  faults: [bad_feedback]
+  safe: zero_torque
+  within_cycles: 40
