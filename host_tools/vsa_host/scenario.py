@@ -157,6 +157,10 @@ class Scenario:
     config: dict = field(default_factory=dict)
 
 
+def _join(where: str, key: str) -> str:
+    return f"{where}.{key}" if where else key
+
+
 class _Checker:
     def __init__(self, path: Path):
         self.path = path
@@ -170,7 +174,7 @@ class _Checker:
             self.fail(node, where, "must be a mapping of keys to values")
         for key in value:
             if key not in allowed:
-                self.fail(value.key_nodes[key], f"{where}.{key}" if where else key,
+                self.fail(value.key_nodes[key], _join(where, key) if where else key,
                           f"unknown key (allowed: {', '.join(allowed)})")
         for key in required:
             if key not in value:
@@ -180,36 +184,36 @@ class _Checker:
     def number(self, m: _Mapping, key: str, where: str, check=None, what: str = "a number") -> float:
         value, node = m[key], m.value_nodes[key]
         if isinstance(node, yaml.ScalarNode) and node.style in ("'", '"'):
-            self.fail(node, f"{where}.{key}", f"must be {what}, got the quoted string {value!r} (write the number "
+            self.fail(node, _join(where, key), f"must be {what}, got the quoted string {value!r} (write the number "
                                               "without quotes)")
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            self.fail(node, f"{where}.{key}", f"must be {what}, got {value!r}")
+            self.fail(node, _join(where, key), f"must be {what}, got {value!r}")
         if check is not None and not check(value):
-            self.fail(node, f"{where}.{key}", f"must be {what}, got {value!r}")
+            self.fail(node, _join(where, key), f"must be {what}, got {value!r}")
         return float(value)
 
     def whole(self, m: _Mapping, key: str, where: str, check, what: str) -> int:
         value = self.number(m, key, where, check, what)
         if not isinstance(m[key], int):
-            self.fail(m.value_nodes[key], f"{where}.{key}", f"must be {what}, got {m[key]!r}")
+            self.fail(m.value_nodes[key], _join(where, key), f"must be {what}, got {m[key]!r}")
         return int(value)
 
     def text(self, m: _Mapping, key: str, where: str, allowed=None) -> str:
         value, node = m[key], m.value_nodes[key]
         if not isinstance(value, str):
-            self.fail(node, f"{where}.{key}", f"must be text{' (' + ', '.join(allowed) + ')' if allowed else ''}, "
+            self.fail(node, _join(where, key), f"must be text{' (' + ', '.join(allowed) + ')' if allowed else ''}, "
                                               f"got {value!r}")
         if allowed is not None and value not in allowed:
-            self.fail(node, f"{where}.{key}", f"unknown {key} {value!r} (allowed: {', '.join(allowed)})")
+            self.fail(node, _join(where, key), f"unknown {key} {value!r} (allowed: {', '.join(allowed)})")
         return value
 
     def names(self, m: _Mapping, key: str, where: str, allowed) -> list[str]:
         value, node = m[key], m.value_nodes[key]
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-            self.fail(node, f"{where}.{key}", f"must be a list of names ({', '.join(allowed)})")
+            self.fail(node, _join(where, key), f"must be a list of names ({', '.join(allowed)})")
         for v, n in zip(value, node.value):
             if v not in allowed:
-                self.fail(n, f"{where}.{key}", f"unknown name {v!r} (allowed: {', '.join(allowed)})")
+                self.fail(n, _join(where, key), f"unknown name {v!r} (allowed: {', '.join(allowed)})")
         return list(value)
 
     def items(self, m: _Mapping, key: str) -> list[tuple]:
@@ -272,7 +276,7 @@ def loads(text: str, path: Path | str = "<scenario>") -> Scenario:
                 continue
             if kind is bool:
                 if not isinstance(m[key], bool):
-                    c.fail(m.value_nodes[key], f"{where}.{key}", f"must be true or false, got {m[key]!r}")
+                    c.fail(m.value_nodes[key], _join(where, key), f"must be true or false, got {m[key]!r}")
                 fields[key] = m[key]
             else:
                 fields[key] = c.number(m, key, where)
