@@ -9,6 +9,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <optional>
 
+#include "vsa/control/io.h"
 #include "vsa/sim/plant.h"
 #include "vsa/sim/plant_faults.h"
 #include "vsa/sim/plant_io.h"
