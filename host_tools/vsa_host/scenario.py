@@ -47,6 +47,8 @@ import yaml
 from .paths import ROOT
 
 SCENARIOS = ROOT / "tests" / "scenarios"
+SIM_LOCKSTEP_TIMEOUT_S = 0.05  # the firmware's wait for a plant that does not answer, per cycle
+CAN_READ_TIMEOUT_S = 0.3       # the CAN master's wait for estimates that do not come, per cycle
 HALS = ("sim", "can")
 TARGETS = ("all", "motor1", "motor2", "link")
 SAFE = ("zero_torque", "hold", "running")
@@ -511,7 +513,7 @@ def _control(config: Path) -> dict:
 
 def run(scn: Scenario, hal: str, out: Path) -> Result:
     """One scenario on one HAL (inside a private namespace: netns for sim, the VM's for can)."""
-    from .options import CanSessionOptions, SessionOptions
+    from .options import CanSessionOptions, SessionOptions, with_overrides
     from .session import Session, SessionError
 
     started = time.monotonic()
@@ -530,9 +532,15 @@ def run(scn: Scenario, hal: str, out: Path) -> Result:
     common = dict(script=steps, script_end_s=script_end_s, log_dir=log_dir, telemetry_rate_hz=rate_hz,
                   lockstep_watchdog_s=None, config_overrides=dict(scn.config), command_key=None)
     if hal == "can":
-        options = CanSessionOptions(drives_args=["--faults", str(schedule)], **common)
+        # A silent drive costs the firmware read_timeout_s of wall time a cycle: shorter than the
+        # vcan tier's 4 s (a VM freeze may then cost one stale cycle, never three in a row).
+        bus = log_dir / "can_bus.yaml"
+        bus.write_text(with_overrides(Path(base.can_config), {"master.read_timeout_s": CAN_READ_TIMEOUT_S}))
+        options = CanSessionOptions(drives_args=["--faults", str(schedule)], can_config=bus, **common)
     else:
-        options = SessionOptions(plant_args=["--faults", str(schedule)], state_rate_hz=0.0, **common)
+        # Likewise a silent plant costs --lockstep-timeout a cycle (default 0.1 s).
+        options = SessionOptions(plant_args=["--faults", str(schedule)], state_rate_hz=0.0,
+                                 firmware_args=["--lockstep-timeout", f"{SIM_LOCKSTEP_TIMEOUT_S:g}"], **common)
     try:
         with Session(options) as s:
             if any(f.kind == "death" for f in scn.faults):

@@ -7,7 +7,7 @@ script:
   - {t_s: 0.05, mode: position, equilibrium_rad: 0.1, stiffness_Nm_per_rad: 100.0, label: hold}
   - {t_s: 1.0, mode: position, equilibrium_rad: 0.1, stiffness_Nm_per_rad: 100.0, clear_faults: true, label: clear}
 faults:
-  - {kind: bus_off, at_s: 0.5, until_s: 0.7}
+  - {kind: bus_off, at_s: 0.5, until_s: 0.53}
 expect:
   faults: [feedback_timeout]
   safe: zero_torque

@@ -1,5 +1,7 @@
 # The plant's clock stalls for 0.1 s (readings keep their timestamp): no fresh feedback, a
-# feedback timeout within 3 cycles, drives off; cleared and resumed by the operator.
+# feedback timeout after 3 stale cycles, drives off; cleared and resumed by the operator. The
+# first cycle's reading is still new (the clock stands at its time), so stale from the second:
+# 1 + 3 cycles.
 name: clock_stall
 hal: [sim]
 end_s: 1.3
@@ -11,5 +13,5 @@ faults:
 expect:
   faults: [feedback_timeout]
   safe: zero_torque
-  within_cycles: 3
+  within_cycles: 4
   resumes: true
