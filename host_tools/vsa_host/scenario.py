@@ -48,6 +48,7 @@ from .paths import ROOT
 
 SCENARIOS = ROOT / "tests" / "scenarios"
 SIM_LOCKSTEP_TIMEOUT_S = 0.05  # the firmware's wait for a plant that does not answer, per cycle
+CAN_BRINGUP_TORQUE_FRAMES = 1  # the CAN HAL's bring-up sends one torque pair before cycle 1
 CAN_READ_TIMEOUT_S = 0.3       # the CAN master's wait for estimates that do not come, per cycle
 HALS = ("sim", "can")
 TARGETS = ("all", "motor1", "motor2", "link")
@@ -368,8 +369,9 @@ def cycle_of(t_s: float, rate_hz: float) -> int:
     return script.cycle_of(t_s, rate_hz)
 
 
-def schedule_text(scn: Scenario, rate_hz: float) -> str:
-    """The plant front ends' fault schedule (vsa::sim::ParseFaultSchedule): one line a fault."""
+def schedule_text(scn: Scenario, rate_hz: float, offset_cycles: int = 0) -> str:
+    """The plant front ends' fault schedule (vsa::sim::ParseFaultSchedule): one line a fault, its
+    cycles shifted by offset_cycles (the CAN drives count the bring-up's torque frame too)."""
     lines = [f"# {scn.name}: written by vsa_host.scenario", f"seed {scn.seed}"]
     for f in scn.faults:
         if f.kind in OPERATOR_KINDS:
@@ -378,8 +380,8 @@ def schedule_text(scn: Scenario, rate_hz: float) -> str:
                  "delay": round(f.params.get("delay_ms", 0) * 1e-3 * rate_hz),
                  "noisy_encoder": f.params.get("std_rad"), "impact": f.params.get("torque_Nm"),
                  "axis_error": f.params.get("bits"), "refuse_closed_loop": f.params.get("bits")}.get(f.kind) or 0
-        until = cycle_of(f.until_s, rate_hz) if f.until_s is not None else 0
-        lines.append(f"{f.kind} {cycle_of(f.at_s, rate_hz)} {until} {f.target} {value!r}")
+        until = cycle_of(f.until_s, rate_hz) + offset_cycles if f.until_s is not None else 0
+        lines.append(f"{f.kind} {cycle_of(f.at_s, rate_hz) + offset_cycles} {until} {f.target} {value!r}")
     return "\n".join(lines) + "\n"
 
 
@@ -528,7 +530,7 @@ def run(scn: Scenario, hal: str, out: Path) -> Result:
     watchdog_s = float(control["command_watchdog_s"])
     steps, script_end_s = operator_script(scn, rate_hz)
     schedule = log_dir / "faults.txt"
-    schedule.write_text(schedule_text(scn, rate_hz))
+    schedule.write_text(schedule_text(scn, rate_hz, CAN_BRINGUP_TORQUE_FRAMES if hal == "can" else 0))
     common = dict(script=steps, script_end_s=script_end_s, log_dir=log_dir, telemetry_rate_hz=rate_hz,
                   lockstep_watchdog_s=None, config_overrides=dict(scn.config), command_key=None)
     if hal == "can":

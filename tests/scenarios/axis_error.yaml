@@ -13,3 +13,5 @@ expect:
   safe: zero_torque
   within_cycles: 3
   resumes: true
+  # CAN: the drive reports the error in its heartbeat (20 Hz on this bus: up to 25 cycles at 500 Hz)
+  can: {within_cycles: 25}

@@ -9,7 +9,7 @@ script:
 faults:
   - {kind: bus_off, at_s: 0.5, until_s: 0.53}
 expect:
-  faults: [feedback_timeout]
+  faults: [feedback_timeout, drive]
   safe: zero_torque
   within_cycles: 3
   resumes: true
