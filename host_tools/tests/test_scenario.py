@@ -151,6 +151,16 @@ def test_evaluate_counts_cycles_to_safe_and_checks_the_clear():
     assert late.cycles_to_safe == 4 and "zero_torque only 4 cycles after the fault, allowed 3" in late.failures[0]
 
 
+def test_may_raise_allows_a_fault_without_requiring_it():
+    s = scenario.loads(GOOD.replace("  within_cycles: 3", "  within_cycles: 3\n  may_raise: [drive]"), "s.yaml")
+    tel = columns(1000, 503, 503, 801)
+    assert scenario.evaluate(s, "sim", tel, 1000.0, 0.5).passed
+    tel["faults"][600:800] = 3  # feedback_timeout and drive
+    assert scenario.evaluate(s, "sim", tel, 1000.0, 0.5).passed
+    tel["faults"][600:800] = 5  # feedback_timeout and bus: not allowed
+    assert "faults raised ['feedback_timeout', 'bus']" in scenario.evaluate(s, "sim", tel, 1000.0, 0.5).failures[0]
+
+
 def test_evaluate_refuses_self_clearing_faults_nan_and_no_resume():
     s = scenario.loads(GOOD, "s.yaml")
     tel = columns(1000, 503, 503, 801)

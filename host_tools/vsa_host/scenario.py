@@ -19,7 +19,8 @@ A scenario (tests/scenarios/*.yaml; every key below, nothing else):
     faults:                            # in time order
       - {kind: silent, at_s: 0.5, until_s: 0.8, target: all}
     expect:
-      faults: [feedback_timeout]       # the FaultBit names raised, exactly ([]: none)
+      faults: [feedback_timeout]       # the FaultBit names raised, exactly ([]: none) ...
+      may_raise: []                    # ... besides these, which may or may not be (optional)
       safe: zero_torque                # zero_torque: drives disabled, no torque; hold: the watchdog's hold;
                                        # running: still enabled, no fault
       within_cycles: 3                 # from the first fault's cycle (operator_silent: the watchdog's due cycle)
@@ -77,7 +78,7 @@ OPERATOR_KINDS = ("operator_silent", "command_flood")
 FAULT_KEYS = ("kind", "at_s", "until_s", "target")
 TOP_KEYS = {"name": True, "description": False, "hal": True, "seed": False, "end_s": True, "config": False,
             "script": True, "faults": True, "expect": True}
-EXPECT_KEYS = ("faults", "safe", "within_cycles", "resumes", "can")
+EXPECT_KEYS = ("faults", "may_raise", "safe", "within_cycles", "resumes", "can")
 STEP_FIELDS = {"equilibrium_rad": float, "stiffness_Nm_per_rad": float, "torque_Nm": float,
                "sweep_k_min_Nm_per_rad": float, "sweep_k_max_Nm_per_rad": float, "sweep_period_s": float,
                "clear_faults": bool}
@@ -144,6 +145,7 @@ class Expect:
     safe: str
     within_cycles: int
     resumes: bool = False
+    may_raise: list[str] = field(default_factory=list)  # raised or not: timing the lockstep does not fix
 
 
 @dataclass
@@ -326,9 +328,12 @@ def loads(text: str, path: Path | str = "<scenario>") -> Scenario:
     em = c.mapping(top["expect"], top.value_nodes["expect"], "expect", EXPECT_KEYS, ("faults", "safe", "within_cycles"))
 
     def expect_from(m: _Mapping, where: str, base: Expect | None) -> Expect:
-        got = Expect(list(base.faults), base.safe, base.within_cycles, base.resumes) if base else Expect([], "zero_torque", 0)
+        got = Expect(list(base.faults), base.safe, base.within_cycles, base.resumes, list(base.may_raise)) if base \
+            else Expect([], "zero_torque", 0)
         if "faults" in m:
             got.faults = c.names(m, "faults", where, FAULT_BITS)
+        if "may_raise" in m:
+            got.may_raise = c.names(m, "may_raise", where, FAULT_BITS)
         if "safe" in m:
             got.safe = c.text(m, "safe", where, SAFE)
         if "within_cycles" in m:
@@ -470,8 +475,9 @@ def evaluate(scn: Scenario, hal: str, tel: dict, rate_hz: float, watchdog_s: flo
     for bits in np.unique(faults[before_clear]):
         raised |= int(bits)
     r.raised = telemetry.fault_names(raised)
-    if sorted(r.raised) != sorted(e.faults):
-        r.failures.append(f"faults raised {r.raised or 'none'}, expected {e.faults or 'none'}")
+    if not set(e.faults) <= set(r.raised) <= set(e.faults) | set(e.may_raise):
+        allowed = f" (and maybe {e.may_raise})" if e.may_raise else ""
+        r.failures.append(f"faults raised {r.raised or 'none'}, expected {e.faults or 'none'}{allowed}")
     # Latched faults clear only through clear_faults.
     for i in range(1, len(cycles)):
         if faults[i - 1] and not faults[i] and not any(cycles[i - 1] < c <= cycles[i] + 1 for c in clears):

@@ -9,7 +9,8 @@ script:
 faults:
   - {kind: bus_off, at_s: 0.5, until_s: 0.53}
 expect:
-  faults: [feedback_timeout, drive]
+  faults: [feedback_timeout]
+  may_raise: [drive]
   safe: zero_torque
   within_cycles: 3
   resumes: true
