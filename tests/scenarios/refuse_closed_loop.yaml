@@ -12,4 +12,5 @@ expect:
   faults: [bus]
   safe: zero_torque
   within_cycles: 110
-  can: {faults: [drive], within_cycles: 10}
+  # CAN: the refusal shows in the heartbeat (20 Hz on this bus: up to 25 cycles at 500 Hz)
+  can: {faults: [drive], within_cycles: 25}
