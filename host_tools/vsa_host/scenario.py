@@ -549,19 +549,19 @@ def run(scn: Scenario, hal: str, out: Path) -> Result:
         # Likewise a silent plant costs --lockstep-timeout a cycle (default 0.1 s).
         options = SessionOptions(plant_args=["--faults", str(schedule)], state_rate_hz=0.0,
                                  firmware_args=["--lockstep-timeout", f"{SIM_LOCKSTEP_TIMEOUT_S:g}"], **common)
+    dying = None
     try:
         with Session(options) as s:
             if any(f.kind == "death" for f in scn.faults):
-                # The plant's death is the scenario: its exit is not the session's failure.
-                child = s.supervisor.find(s.plant.name)
-                if child is not None:
-                    s.supervisor.forget(child)
-                    s._dead_plant = child
+                # The plant's death is the scenario: its exit is not the session's failure (it is
+                # no longer watched; stopped here, by its PID, if it is still there).
+                dying = s.supervisor.find(s.plant.name)
+                if dying is not None:
+                    s.supervisor.forget(dying)
             s.wait(scn.end_s - s.now_s)
-            tel = {k: v for k, v in s.telemetry().items()}
-            dead = getattr(s, "_dead_plant", None)
-        if dead is not None:
-            dead.stop()
+            tel = dict(s.telemetry())
+        if dying is not None:
+            dying.stop()
     except SessionError as e:
         r = Result(scn.name, hal, [], None, scn.expect[hal].within_cycles, scn.expect[hal].safe, [f"session: {e}"])
         r.wall_s = time.monotonic() - started

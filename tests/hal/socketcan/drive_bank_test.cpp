@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "fake_plant.h"
 
 namespace vsa {
@@ -131,6 +133,83 @@ TEST_F(DriveBankTest, FramesForOtherNodesAreCounted) {
   EXPECT_EQ(dut.frames_ignored(), 2u);
   EXPECT_EQ(dut.IndexOfNode(3), 2);
   EXPECT_EQ(dut.IndexOfNode(9), -1);
+}
+
+// Faults on purpose from a schedule, keyed to the cycle = motor 1's Set_Input_Torque frames.
+TEST_F(DriveBankTest, AScheduleSilencesNodesForItsWindowKeyedToMotor1sTorqueFrames) {
+  sim::FaultSchedule faults;
+  std::string error;
+  ASSERT_TRUE(sim::ParseFaultSchedule("silent 5 8 motor2 0\n", &faults, &error)) << error;
+  DriveBank dut(config_, DriveTiming::kLockstep, 0.001, &plant_);
+  dut.SetFaults(&faults);
+  dut.Reset(now_us_);
+  Arm(&dut);
+  DriveFrames out;
+  for (int cycle = 1; cycle <= 10; ++cycle) {
+    Torques(&dut, 0.0f, 0.0f, &out);
+    SCOPED_TRACE("cycle " + std::to_string(cycle));
+    EXPECT_EQ(dut.fault_cycle(), cycle);
+    const bool silent = cycle >= 5 && cycle < 8;
+    EXPECT_EQ(dut.silent(1), silent);
+    EXPECT_FALSE(dut.silent(0));
+    // Motor 2 silent: motor 1 alone steps the plant, motor 2's estimates are not sent.
+    EXPECT_EQ(Count(out, odrive::Cmd::kGetEncoderEstimates), silent ? 2 : 3);
+    out.Clear();
+  }
+  EXPECT_EQ(plant_.steps, 10);
+}
+
+TEST_F(DriveBankTest, AScheduleRaisesAnAxisErrorOnceAndRefusesClosedLoopForItsWindow) {
+  sim::FaultSchedule faults;
+  std::string error;
+  ASSERT_TRUE(sim::ParseFaultSchedule("axis_error 3 0 motor1 4096\nrefuse_closed_loop 6 9 motor2 1\n", &faults,
+                                      &error)) << error;
+  DriveBank dut(config_, DriveTiming::kLockstep, 0.001, &plant_);
+  dut.SetFaults(&faults);
+  dut.Reset(now_us_);
+  Arm(&dut);
+  DriveFrames out;
+  for (int cycle = 1; cycle <= 10; ++cycle) {
+    Torques(&dut, 0.0f, 0.0f, &out);
+    SCOPED_TRACE("cycle " + std::to_string(cycle));
+    // Raised at 3, latched until Clear_Errors (sent in cycle 4), and not raised again.
+    EXPECT_EQ(dut.node(0).axis_error() != 0, cycle == 3 || cycle == 4);
+    EXPECT_EQ(dut.node(0).closed_loop(), cycle < 3);
+    if (cycle == 4) dut.OnFrame(odrive::Encode(1, odrive::ClearErrors{}), now_us_, &out);  // cleared: once only
+    if (cycle >= 6 && cycle < 9) {
+      EXPECT_NE(dut.node(1).axis_error() & 1u, 0u);
+      dut.OnFrame(odrive::Encode(2, odrive::ClearErrors{}), now_us_, &out);  // persists through it
+      dut.OnFrame(odrive::Encode(2, odrive::SetAxisState{8}), now_us_, &out);
+      EXPECT_FALSE(dut.node(1).closed_loop());
+    }
+    if (cycle == 9) {
+      dut.OnFrame(odrive::Encode(2, odrive::ClearErrors{}), now_us_, &out);  // the window over: it clears
+      EXPECT_EQ(dut.node(1).axis_error(), 0u);
+    }
+    out.Clear();
+  }
+}
+
+TEST_F(DriveBankTest, ADropScheduleLosesEstimateFramesAtItsSeededRate) {
+  sim::FaultSchedule faults;
+  std::string error;
+  ASSERT_TRUE(sim::ParseFaultSchedule("seed 4\ndrop 1 0 link 50\n", &faults, &error)) << error;
+  DriveBank dut(config_, DriveTiming::kLockstep, 0.001, &plant_);
+  dut.SetFaults(&faults);
+  dut.Reset(now_us_);
+  Arm(&dut);
+  DriveFrames out;
+  int link_estimates = 0;
+  for (int cycle = 1; cycle <= 400; ++cycle) {
+    Torques(&dut, 0.0f, 0.0f, &out);
+    for (const CanFrame& f : out) {
+      link_estimates += odrive::NodeOf(f.id) == 3 &&
+                        odrive::CmdOf(f.id) == static_cast<std::uint8_t>(odrive::Cmd::kGetEncoderEstimates);
+    }
+    out.Clear();
+  }
+  // 50 % of 400: 200, binomial std 10; within 5 std.
+  EXPECT_NEAR(link_estimates, 200, 50);
 }
 
 }  // namespace
