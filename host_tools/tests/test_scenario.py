@@ -147,6 +147,9 @@ def test_evaluate_counts_cycles_to_safe_and_checks_the_clear():
     r = scenario.evaluate(s, "sim", columns(1000, 503, 503, 801), 1000.0, 0.5)
     assert r.passed, r.failures
     assert r.raised == ["feedback_timeout"] and r.cycles_to_safe == 2
+    assert scenario.evaluate(s, "sim", columns(1000, 503, 503, 801), 1000.0, 0.5, [(503, 1)]).passed
+    wrong = scenario.evaluate(s, "sim", columns(1000, 503, 503, 801), 1000.0, 0.5, [(503, 2)])
+    assert "events name ['drive'], telemetry ['feedback_timeout']" in wrong.failures
     late = scenario.evaluate(s, "sim", columns(1000, 503, 505, 801), 1000.0, 0.5)
     assert late.cycles_to_safe == 4 and "zero_torque only 4 cycles after the fault, allowed 3" in late.failures[0]
 

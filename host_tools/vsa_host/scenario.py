@@ -448,8 +448,10 @@ class Result:
         return not self.failures
 
 
-def evaluate(scn: Scenario, hal: str, tel: dict, rate_hz: float, watchdog_s: float) -> Result:
-    """Checks a run's telemetry (columns, every cycle) against the scenario's expectations."""
+def evaluate(scn: Scenario, hal: str, tel: dict, rate_hz: float, watchdog_s: float,
+             fault_events: list[tuple[int, int]] | None = None) -> Result:
+    """Checks a run's telemetry (columns, every cycle) against the scenario's expectations;
+    fault_events, (cycle, faults_raised) of the firmware's KIND_FAULTS events, must name the same."""
     import numpy as np
 
     from . import telemetry
@@ -478,6 +480,13 @@ def evaluate(scn: Scenario, hal: str, tel: dict, rate_hz: float, watchdog_s: flo
     if not set(e.faults) <= set(r.raised) <= set(e.faults) | set(e.may_raise):
         allowed = f" (and maybe {e.may_raise})" if e.may_raise else ""
         r.failures.append(f"faults raised {r.raised or 'none'}, expected {e.faults or 'none'}{allowed}")
+    if fault_events is not None:
+        by_events = 0
+        for cycle, bits in fault_events:
+            if clear_after is None or cycle < clear_after:
+                by_events |= bits & 0xFFFFFFFF
+        if telemetry.fault_names(by_events) != r.raised:
+            r.failures.append(f"events name {telemetry.fault_names(by_events) or 'none'}, telemetry {r.raised or 'none'}")
     # Latched faults clear only through clear_faults.
     for i in range(1, len(cycles)):
         if faults[i - 1] and not faults[i] and not any(cycles[i - 1] < c <= cycles[i] + 1 for c in clears):
@@ -521,6 +530,7 @@ def _control(config: Path) -> dict:
 
 def run(scn: Scenario, hal: str, out: Path) -> Result:
     """One scenario on one HAL (inside a private namespace: netns for sim, the VM's for can)."""
+    from . import lcm_util
     from .options import CanSessionOptions, SessionOptions, with_overrides
     from .session import Session, SessionError
 
@@ -560,13 +570,15 @@ def run(scn: Scenario, hal: str, out: Path) -> Result:
                     s.supervisor.forget(dying)
             s.wait(scn.end_s - s.now_s)
             tel = dict(s.telemetry())
+            kind = lcm_util.types().event_t.KIND_FAULTS
+            events = [(int(e.cycle), int(e.faults_raised)) for e in s.events() if e.kind == kind]
         if dying is not None:
             dying.stop()
     except SessionError as e:
         r = Result(scn.name, hal, [], None, scn.expect[hal].within_cycles, scn.expect[hal].safe, [f"session: {e}"])
         r.wall_s = time.monotonic() - started
         return r
-    r = evaluate(scn, hal, tel, rate_hz, watchdog_s)
+    r = evaluate(scn, hal, tel, rate_hz, watchdog_s, events)
     r.wall_s = time.monotonic() - started
     return r
 
