@@ -47,3 +47,7 @@ add_subdirectory(host_tools)
 if(VSA_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+# libFuzzer targets: a tree of their own (preset host-fuzz: clang, VSA_BUILD_TESTS=OFF).
+if(VSA_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -10,3 +10,13 @@ if(VSA_SANITIZE)
     add_compile_options(-fno-sanitize=vptr)
   endif()
 endif()
+
+# VSA_FUZZ=ON (clang only, preset host-fuzz): coverage instrumentation for libFuzzer in every
+# target; the fuzz targets of tests/fuzz link libFuzzer itself (-fsanitize=fuzzer).
+option(VSA_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(VSA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VSA_FUZZ needs clang (libFuzzer): configure with preset host-fuzz")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()

@@ -20,6 +20,8 @@ constexpr std::uint8_t kClosedLoop = static_cast<std::uint8_t>(AxisState::kClose
 // heartbeat after the request may have been queued in the drive before it saw the request.
 constexpr std::uint32_t kHeartbeatsToRefuse = 2;
 
+bool Finite(float a, float b) { return std::isfinite(a) && std::isfinite(b); }
+
 float FiniteOrZero(double torque_Nm) { return std::isfinite(torque_Nm) ? static_cast<float>(torque_Nm) : 0.0f; }
 
 }  // namespace
@@ -56,11 +58,11 @@ void OdriveMaster::OnFrame(const CanFrame& frame, std::uint64_t now_us) {
     return;
   }
   CanNodeView& n = nodes_[index];
-  DecodeStatus status = DecodeStatus::kWrongCommand;
+  bool accepted = false;
   switch (static_cast<Cmd>(odrive::CmdOf(frame.id))) {
     case Cmd::kHeartbeat:
-      status = odrive::Decode(frame, &n.heartbeat);
-      if (status == DecodeStatus::kOk) {
+      accepted = odrive::Decode(frame, &n.heartbeat) == DecodeStatus::kOk;
+      if (accepted) {
         ++n.heartbeats;
         n.heartbeat_us = now_us;
         if (closed_loop_requested_ && n.heartbeats > heartbeats_at_request_[index] &&
@@ -69,26 +71,38 @@ void OdriveMaster::OnFrame(const CanFrame& frame, std::uint64_t now_us) {
         }
       }
       break;
-    case Cmd::kGetEncoderEstimates:
-      status = odrive::Decode(frame, &n.estimate);
-      if (status == DecodeStatus::kOk) {
+    case Cmd::kGetEncoderEstimates: {
+      // A NaN or infinite estimate is malformed: ignored (the feedback goes stale, then lost),
+      // never passed on to the controller.
+      odrive::EncoderEstimates estimate;
+      accepted = odrive::Decode(frame, &estimate) == DecodeStatus::kOk &&
+                 Finite(estimate.pos_rev, estimate.vel_rev_per_s);
+      if (accepted) {
+        n.estimate = estimate;
         ++n.estimates;
         n.estimate_us = now_us;
         n.estimate_fresh = true;
       }
       break;
-    case Cmd::kGetTorques:
-      status = odrive::Decode(frame, &n.torques);
-      if (status == DecodeStatus::kOk) ++n.torques_received;
+    }
+    case Cmd::kGetTorques: {
+      odrive::Torques torques;
+      accepted = odrive::Decode(frame, &torques) == DecodeStatus::kOk &&
+                 Finite(torques.torque_target_Nm, torques.torque_estimate_Nm);
+      if (accepted) {
+        n.torques = torques;
+        ++n.torques_received;
+      }
       break;
+    }
     case Cmd::kGetError:
-      status = odrive::Decode(frame, &n.error_status);
-      if (status == DecodeStatus::kOk) ++n.error_reports;
+      accepted = odrive::Decode(frame, &n.error_status) == DecodeStatus::kOk;
+      if (accepted) ++n.error_reports;
       break;
     default:
       break;  // host -> drive traffic of another master, or commands we do not use
   }
-  if (status == DecodeStatus::kOk) {
+  if (accepted) {
     ++frames_accepted_;
   } else {
     ++frames_ignored_;

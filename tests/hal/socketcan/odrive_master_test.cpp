@@ -252,6 +252,28 @@ TEST_F(OdriveMasterTest, GarbageChangesNothingAndIsCounted) {
   for (std::uint32_t e : after.drive_error) EXPECT_EQ(e, 0u);
 }
 
+// Found by tests/fuzz/can_master_fuzz: a NaN estimate went into the Feedback as NaN. Now it is
+// malformed: ignored and counted, the last finite value stays and the feedback goes stale.
+TEST_F(OdriveMasterTest, NonFiniteEstimatesAndTorquesAreIgnoredNotPassedOn) {
+  BringUp();
+  const Feedback before = dut_.Cycle(Enabled());
+  const std::uint32_t ignored_before = dut_.master.frames_ignored();
+  const CanFrame bad[] = {odrive::Encode(1, odrive::EncoderEstimates{std::nanf(""), 0.0f}),
+                          odrive::Encode(2, odrive::EncoderEstimates{0.0f, INFINITY}),
+                          odrive::Encode(3, odrive::EncoderEstimates{-INFINITY, std::nanf("")}),
+                          odrive::Encode(1, odrive::Torques{0.0f, std::nanf("")})};
+  for (const CanFrame& f : bad) dut_.master.OnFrame(f, dut_.now_us);
+  EXPECT_EQ(dut_.master.frames_ignored(), ignored_before + 4);
+  Feedback fb;
+  dut_.master.Fill(dut_.now_us, &fb);
+  EXPECT_NE(fb.health & kHealthFeedbackStale, 0u);  // nothing fresh came
+  for (const AxisFeedback* a : {&fb.motor1, &fb.motor2, &fb.link}) {
+    EXPECT_TRUE(std::isfinite(a->position_rad) && std::isfinite(a->velocity_rad_per_s));
+  }
+  EXPECT_TRUE(std::isfinite(fb.motor1_torque_Nm));
+  EXPECT_DOUBLE_EQ(fb.motor1.position_rad, before.motor1.position_rad);
+}
+
 TEST_F(OdriveMasterTest, StopAndEstopLeaveTheMotorsIdle) {
   BringUp();
   OdriveMaster::Frames frames;

@@ -59,7 +59,8 @@ class OdriveMaster {
   explicit OdriveMaster(const CanBusConfig& config);
 
   /// Records one received frame (any identifier). Frames that are not a drive -> host message of
-  /// one of our nodes with the DBC's length are ignored and counted.
+  /// one of our nodes with the DBC's length, and estimates or torques that are not finite, are
+  /// ignored and counted.
   void OnFrame(const CanFrame& frame, std::uint64_t now_us);
 
   /// Starts bring-up at `now_us` (clears any earlier outcome).

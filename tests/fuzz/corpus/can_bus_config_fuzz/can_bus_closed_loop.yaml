@@ -1,0 +1,19 @@
+# The CAN bus of the vcan closed-loop tier (tests/vcan/closed_loop): the firmware (vsa_firmware
+# --hal can) and the plant as drives (vsa_can_drives --lockstep) in a TCG-emulated VM. The drives'
+# rates and every timeout relaxed past the VM's whole-guest freezes (0.6-1.9 s seen under host
+# load, and a stale Read of 2.5 s once with eight processes starting at once), so that a freeze is
+# not mistaken for a silent drive: the firmware's Read waits up to read_timeout_s for the estimates
+# its last torques asked for. Tests assert behaviour, never timing.
+nodes:
+  motor1_node_id: 1
+  motor2_node_id: 2
+  link_node_id: 3
+drives:
+  heartbeat_rate_hz: 20.0
+  encoder_rate_hz: 500.0    # real-time drives only; in lockstep every step sends its estimates
+  torques_rate_hz: 50.0     # every 10th step at 500 Hz
+  watchdog_timeout_s: 5.0   # past the longest freeze; the firmware-killed test waits this long
+master:
+  heartbeat_timeout_s: 6.0
+  bringup_timeout_s: 30.0
+  read_timeout_s: 4.0       # a freeze ends before this; a silent drive costs this per cycle

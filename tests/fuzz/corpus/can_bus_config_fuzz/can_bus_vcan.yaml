@@ -1,0 +1,18 @@
+# The CAN bus config of the vcan tier (tests/vcan): the default bus, with the drives' rates and
+# every timeout relaxed for a TCG-emulated VM on a shared host. Measured there (tests/vcan,
+# 2026-12-13, candump captures of lockstep runs): the whole guest stalls for up to 0.6 s when the
+# host is busy, and a drive watchdog of 0.2 s then trips although nobody stopped sending. The
+# timeouts below ride through such stalls; tests assert behaviour, never timing.
+nodes:
+  motor1_node_id: 1
+  motor2_node_id: 2
+  link_node_id: 3
+drives:
+  heartbeat_rate_hz: 20.0
+  encoder_rate_hz: 500.0
+  torques_rate_hz: 50.0
+  watchdog_timeout_s: 2.0
+master:
+  heartbeat_timeout_s: 3.0
+  bringup_timeout_s: 30.0
+  read_timeout_s: 0.25

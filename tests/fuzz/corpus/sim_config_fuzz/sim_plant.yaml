@@ -1,0 +1,42 @@
+# The plant simulator (sim_plant/plant, vsa/sim/plant_sim_config.h). SI units; every key is
+# required, unknown keys are refused. The actuator itself (masses, spring, limits, encoders)
+# comes from the actuator config (default_actuator.yaml); this file says how to simulate it.
+integrator:
+  substep_hz: 10000.0                  # fixed-step RK4 substeps per simulated second
+drives:
+  lag_s: 0.0002                        # first-order current-loop lag of both drives; 0 = none
+sensors:
+  seed: 1                              # of the Gaussian noise (an integer >= 1)
+  position_noise_counts: 0.0           # std added before quantisation, in encoder counts
+  motor1_velocity_noise_rad_per_s: 0.0 # std of each drive's velocity estimate
+  motor2_velocity_noise_rad_per_s: 0.0
+  link_velocity_noise_rad_per_s: 0.0
+  feedback_latency_s: 0.0              # a whole number of substeps, at most 512 of them
+spring:
+  model: 1                             # 1 elastica, tabulated (the truth); 2 small-deflection closed form
+  table_x_r_points: 161                # table grid over the roller travel
+  table_delta_points: 257              # table grid over |delta| at each x_r
+  table_delta_range: 2.0               # table reach, in stress-limited deflections
+mechanism:
+  screw_smoothing_rad_per_s: 1.0       # motor-2 speed over which the screw's loss changes side
+  roller_stop_stiffness_N_per_m: 1.0e8 # hard stops at spring.x_r_min_m / x_r_max_m
+  roller_stop_damping_Ns_per_m: 5.0e4
+  link_stop_stiffness_Nm_per_rad: 1.0e4 # hard stops at link.position_min_rad / max_rad
+  link_stop_damping_Nms_per_rad: 5.0
+initial:                               # Reset() starts here, at rest
+  x_r_m: 0.035
+  motor1_rad: 0.0
+  link_rad: 0.0
+environment:
+  kind: 1                              # 1 free link, 2 wall, 3 torque profile
+  wall:
+    angle_rad: 0.5
+    direction: 1                       # 1: blocks the link above angle_rad; -1: below
+    stiffness_Nm_per_rad: 2000.0
+    damping_Nms_per_rad: 1.0
+  torque_profile:                      # piecewise linear, held before the first and after the last point
+    point_count: 4                     # then point_0 ... point_<count-1>, times increasing (at most 64)
+    point_0: {t_s: 0.0, torque_Nm: 0.0}
+    point_1: {t_s: 0.5, torque_Nm: 0.0}
+    point_2: {t_s: 0.6, torque_Nm: 1.0}
+    point_3: {t_s: 1.5, torque_Nm: 1.0}
