@@ -90,7 +90,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         float tau1, tau2;
         std::memcpy(&tau1, frame.data, sizeof tau1);
         std::memcpy(&tau2, frame.data + 4, sizeof tau2);
-        master.Command(MotorCommand{tau1, tau2, (op & 8u) != 0}, now_us, &out);
+        master.Command(MotorCommand{static_cast<double>(tau1), static_cast<double>(tau2), (op & 8u) != 0}, now_us, &out);
         VSA_FUZZ_CHECK(master.closed_loop_requested() == ((op & 8u) != 0));
         break;
       }

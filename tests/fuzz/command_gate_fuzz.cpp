@@ -11,7 +11,8 @@
 // (the bit chosen by the message's first byte).
 //
 // Invariants: with a key nothing passes the gate unless its tag is the key's tag of the message
-// (a raw or bit-flipped message never passes), and accepted sequences strictly increase; without
+// (a bit-flipped signed message never passes; the fuzzer knows valid tags only from the seeds
+// signed with the harness's key), and accepted sequences strictly increase; without
 // a key exactly the whole-buffer decodes pass; the controller's motor command is always finite,
 // and zero when the drives are disabled.
 #include <algorithm>
@@ -114,7 +115,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     now_wall_us += 1000;
     now_us += 1000;
 
-    bool signed_here = false;
     bool flipped = false;
     if (sign) {
       actuator_command_t m{};
@@ -122,7 +122,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if ((flags & 4u) != 0) m.utime = now_wall_us;
         app::SignCommand(&m, options.key);
         length = static_cast<std::size_t>(m.encode(buffer, 0, kEncodedMax));
-        signed_here = true;
         if ((flags & 8u) != 0 && length > 0) {
           const std::size_t bit = buffer[0] % (length * 8);
           buffer[bit / 8] = static_cast<std::uint8_t>(buffer[bit / 8] ^ (1u << (bit % 8)));
@@ -137,7 +136,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       VSA_FUZZ_CHECK(length == static_cast<std::size_t>(encoded_size));
       if (options.have_key) {
         VSA_FUZZ_CHECK(!flipped);
-        VSA_FUZZ_CHECK(signed_here);  // a tag the fuzzer made up never verifies
         const app::CommandTag want = app::ComputeCommandTag(message, options.key);
         VSA_FUZZ_CHECK(std::equal(want.begin(), want.end(), std::begin(message.tag)));
         VSA_FUZZ_CHECK(!std::all_of(want.begin(), want.end(), [](std::uint8_t b) { return b == 0; }));
