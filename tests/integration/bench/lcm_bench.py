@@ -141,21 +141,37 @@ def bench_soak(args, workdir: Path) -> None:
     samples = []  # (t_s, firmware KiB, plant KiB)
     received = missing = gaps = 0
     last = None
+    last_message = None
     start_s = time.monotonic()
     next_sample_s = 0.0
+    # The operator's part (unless --idle): position mode, then a stiffness sweep at the held
+    # equilibrium, re-sent every 0.1 s as the command watchdog wants.
+    t = lcm_util.types().actuator_command_t
+    sequence = 0
+    next_command_s = 1.0
     print(f"soak: {args.minutes:g} min at 1 kHz real time (firmware pid {firmware.pid}, plant pid {plant.pid}); "
           f"memory every {args.sample_s:g} s", flush=True)
     try:
         while firmware.poll() is None or rec.poll(0.2) > 0:
-            rec.poll(0.2)
+            rec.poll(0.05)
             for m in rec.messages[lcm_util.TELEMETRY]:
                 received += 1
                 if last is not None and m.cycle != last + 1:
                     gaps += 1
                     missing += max(0, m.cycle - last - 1)
                 last = m.cycle
+                last_message = m
             rec.messages[lcm_util.TELEMETRY].clear()
             t_s = time.monotonic() - start_s
+            if not args.idle and t_s >= next_command_s and t_s < duration_s - 1.0:
+                sequence += 1
+                if sequence <= 10:
+                    msg = lcm_util.command(sequence, t.MODE_POSITION, equilibrium_rad=0.0, stiffness_Nm_per_rad=100.0)
+                else:
+                    msg = lcm_util.command(sequence, t.MODE_SWEEP, sweep_k_min_Nm_per_rad=50.0,
+                                           sweep_k_max_Nm_per_rad=500.0, sweep_period_s=4.0)
+                lc.publish(lcm_util.COMMAND, msg.encode())
+                next_command_s += 0.1
             if t_s >= next_sample_s and firmware.poll() is None:
                 fw, pl = rss_kib(firmware.pid), rss_kib(plant.pid)
                 if fw is not None and pl is not None:
@@ -190,6 +206,14 @@ def bench_soak(args, workdir: Path) -> None:
     print(f"RESULT soak telemetry: {sent} sent by the firmware, {received} received, lost {sent - received} "
           f"({missing} missing in {gaps} gaps of the cycle numbers; {int(fw_numbers['dropped'] or 0)} dropped "
           f"before sending, {int(fw_numbers['send_failures'] or 0)} sends failed)")
+    if last_message is not None:
+        print(f"RESULT soak actuator: {sequence} commands sent; at the end mode {last_message.mode}, faults "
+              f"0x{last_message.faults:x}, k {last_message.k_Nm_per_rad:.1f} N·m/rad, "
+              f"{last_message.commands_refused} commands refused")
+    plant_line = summary(workdir / "plant.log", "vsa_sim_plant: stopped")
+    plant_late = re.search(r"(\d+) overruns, worst lateness ([0-9.]+) ms", plant_line)
+    if plant_late:
+        print(f"RESULT soak plant: {plant_late.group(1)} overruns, worst lateness {plant_late.group(2)} ms")
     print(f"RESULT soak loop: {int(fw_numbers['cycles'])} cycles in {fw_numbers['seconds']:.1f} s "
           f"({fw_numbers['cycles'] / max(fw_numbers['seconds'], 1e-9):.0f} cycles/s), "
           f"{int(fw_numbers['overruns'])} overruns, worst lateness {fw_numbers['lateness_ms']:.3f} ms, worst compute "
@@ -208,6 +232,7 @@ def main() -> int:
     soak.add_argument("--minutes", type=float, default=30.0, help="minutes (default 30: the run to do on a board)")
     soak.add_argument("--sample-s", type=float, default=10.0, help="seconds between memory samples (default 10)")
     soak.add_argument("--csv", help="write the memory samples to this CSV file")
+    soak.add_argument("--idle", action="store_true", help="send no commands (the firmware idles)")
     args = parser.parse_args()
     if args.what == "soak" and (args.minutes <= 0 or args.sample_s <= 0):
         parser.error("--minutes and --sample-s must be > 0")
