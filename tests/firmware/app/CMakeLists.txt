@@ -4,3 +4,4 @@ vsa_add_gtest(app_command_auth_test SOURCES command_auth_test.cpp LIBS vsa::app)
 vsa_add_gtest(app_control_loop_refusals_test SOURCES control_loop_refusals_test.cpp ../../hal/sim/alloc_counter.cpp
               LIBS vsa::app vsa::config_yaml vsa::spring_table_data)
 target_include_directories(app_control_loop_refusals_test PRIVATE ../../hal/sim)
+vsa_add_gtest(app_lcm_links_test SOURCES lcm_links_test.cpp LIBS vsa::app)
