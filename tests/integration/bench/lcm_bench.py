@@ -146,9 +146,14 @@ def bench_soak(args, workdir: Path) -> None:
     next_sample_s = 0.0
     # The operator's part (unless --idle): position mode, then a stiffness sweep at the held
     # equilibrium, re-sent every 0.1 s as the command watchdog wants.
+    # A fault (on these VMs: the plant waking 100 ms late trips the feedback timeout) is cleared
+    # as an operator would, and the session starts over; each is counted and its cycle kept.
     t = lcm_util.types().actuator_command_t
     sequence = 0
+    session_start = 1  # the sequence the current position/sweep session began with
     next_command_s = 1.0
+    fault_cycles = []  # (cycle, fault bits) of each fault seen
+    clearing = False
     print(f"soak: {args.minutes:g} min at 1 kHz real time (firmware pid {firmware.pid}, plant pid {plant.pid}); "
           f"memory every {args.sample_s:g} s", flush=True)
     try:
@@ -165,7 +170,17 @@ def bench_soak(args, workdir: Path) -> None:
             t_s = time.monotonic() - start_s
             if not args.idle and t_s >= next_command_s and t_s < duration_s - 1.0:
                 sequence += 1
-                if sequence <= 10:
+                faulted = last_message is not None and last_message.faults != 0
+                if faulted and not clearing:
+                    fault_cycles.append((last_message.cycle, last_message.faults))
+                    clearing = True
+                if faulted:
+                    msg = lcm_util.command(sequence, t.MODE_IDLE, clear_faults=True)
+                    session_start = sequence + 1
+                elif clearing:
+                    clearing = False
+                    msg = lcm_util.command(sequence, t.MODE_POSITION, equilibrium_rad=0.0, stiffness_Nm_per_rad=100.0)
+                elif sequence - session_start < 10:
                     msg = lcm_util.command(sequence, t.MODE_POSITION, equilibrium_rad=0.0, stiffness_Nm_per_rad=100.0)
                 else:
                     msg = lcm_util.command(sequence, t.MODE_SWEEP, sweep_k_min_Nm_per_rad=50.0,
@@ -207,8 +222,10 @@ def bench_soak(args, workdir: Path) -> None:
           f"({missing} missing in {gaps} gaps of the cycle numbers; {int(fw_numbers['dropped'] or 0)} dropped "
           f"before sending, {int(fw_numbers['send_failures'] or 0)} sends failed)")
     if last_message is not None:
-        print(f"RESULT soak actuator: {sequence} commands sent; at the end mode {last_message.mode}, faults "
-              f"0x{last_message.faults:x}, k {last_message.k_Nm_per_rad:.1f} N·m/rad, "
+        seen = ", ".join(f"0x{bits:x} at cycle {cycle}" for cycle, bits in fault_cycles[:5])
+        print(f"RESULT soak actuator: {sequence} commands sent; {len(fault_cycles)} faults cleared and the session "
+              f"restarted ({seen or 'none'}{', ...' if len(fault_cycles) > 5 else ''}); at the end mode "
+              f"{last_message.mode}, faults 0x{last_message.faults:x}, k {last_message.k_Nm_per_rad:.1f} N·m/rad, "
               f"{last_message.commands_refused} commands refused")
     plant_line = summary(workdir / "plant.log", "vsa_sim_plant: stopped")
     plant_late = re.search(r"(\d+) overruns, worst lateness ([0-9.]+) ms", plant_line)
