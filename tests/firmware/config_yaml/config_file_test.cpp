@@ -99,6 +99,14 @@ TEST_F(ConfigFileTest, NonIntegerCountIsRefused) {
   EXPECT_NE(dut.error.find("spring.n_leaves: must be an integer >= 1"), std::string::npos) << dut.error;
 }
 
+// Found by tests/fuzz/actuator_config_fuzz: a count beyond an int was converted (undefined behaviour).
+TEST_F(ConfigFileTest, ACountBeyondAnIntIsRefused) {
+  const ConfigLoad dut = Parse(With("  n_leaves: 8", "  n_leaves: 8.0e9"));
+  EXPECT_FALSE(dut.ok);
+  EXPECT_NE(dut.error.find("spring.n_leaves: must be an integer >= 1 and at most 2147483647, got 8.0e9"),
+            std::string::npos) << dut.error;
+}
+
 TEST_F(ConfigFileTest, EfficiencyAboveOneIsRefused) {
   const ConfigLoad dut = Parse(With("  efficiency: 0.9", "  efficiency: 1.2"));
   EXPECT_FALSE(dut.ok);

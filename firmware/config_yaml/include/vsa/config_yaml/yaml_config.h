@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <limits>
 #include <set>
 #include <sstream>
 #include <string>
@@ -37,8 +38,10 @@ class YamlReader {
 
   void Field(const char* key, double* value, FieldRule rule) { ReadNumber(key, value, rule); }
   void Field(const char* key, int* value, FieldRule rule) {
+    // An int holds at most INT_MAX: a larger count is refused, never converted (that conversion
+    // is undefined behaviour; tests/fuzz/actuator_config_fuzz found `n_leaves: 8.0e9`).
     double d = 0.0;
-    if (ReadNumber(key, &d, rule)) *value = static_cast<int>(d);
+    if (ReadNumber(key, &d, rule, static_cast<double>(std::numeric_limits<int>::max()))) *value = static_cast<int>(d);
   }
 
   void Finish() {
@@ -48,7 +51,8 @@ class YamlReader {
   const std::string& error() const { return error_; }
 
  private:
-  bool ReadNumber(const char* key, double* value, FieldRule rule) {
+  bool ReadNumber(const char* key, double* value, FieldRule rule,
+                  double max = std::numeric_limits<double>::max()) {
     if (failed()) return false;
     YAML::Node node = Child(key);
     if (failed()) return false;
@@ -64,6 +68,14 @@ class YamlReader {
     }
     if (!FieldRuleHolds(rule, d)) {
       Fail(node, key, std::string("must be ") + FieldRuleText(rule) + ", got " + node.Scalar());
+      return false;
+    }
+    if (d > max) {
+      std::ostringstream limit;
+      limit.precision(17);
+      limit << max;
+      Fail(node, key, std::string("must be ") + FieldRuleText(rule) + " and at most " + limit.str() + ", got " +
+                          node.Scalar());
       return false;
     }
     seen_.insert(Dotted(key));
