@@ -107,6 +107,15 @@ TEST_F(ConfigFileTest, ACountBeyondAnIntIsRefused) {
             std::string::npos) << dut.error;
 }
 
+// Found by tests/fuzz/can_bus_config_fuzz: a complex key threw out of the reader (std::terminate).
+TEST_F(ConfigFileTest, AComplexKeyIsAnUnknownFieldNotAnException) {
+  const std::string text = With("  n_leaves: 8", "  n_leaves: 8\n  ? {a: 1}\n  : 2");
+  const ConfigLoad dut = Parse(text);
+  EXPECT_FALSE(dut.ok);
+  EXPECT_NE(dut.error.find("unknown field (known here:"), std::string::npos) << dut.error;
+  EXPECT_NE(dut.error.find("<mapping> as a key"), std::string::npos) << dut.error;
+}
+
 TEST_F(ConfigFileTest, EfficiencyAboveOneIsRefused) {
   const ConfigLoad dut = Parse(With("  efficiency: 0.9", "  efficiency: 1.2"));
   EXPECT_FALSE(dut.ok);

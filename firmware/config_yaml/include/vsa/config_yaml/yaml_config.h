@@ -94,13 +94,19 @@ class YamlReader {
     return node;
   }
 
+  // Keys are read as plain text: a complex key (`? {a: 1}`, a list, an empty key) is no field
+  // name, so it is unknown. (as<std::string>() threw on one, out of the parser: found by
+  // tests/fuzz/can_bus_config_fuzz.)
+  static std::string KeyText(const YAML::Node& key) { return key.IsScalar() ? key.Scalar() : "<" + Text(key) + " as a key>"; }
+
   void RefuseUnknownKeys(const YAML::Node& map) {
     for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
-      if (!seen_.count(Dotted(key.c_str()))) {
+      const std::string key = KeyText(kv.first);
+      if (!kv.first.IsScalar() || !seen_.count(Dotted(key.c_str()))) {
         std::string allowed;
         for (const auto& kv2 : map) {
-          const std::string k2 = kv2.first.as<std::string>();
+          if (!kv2.first.IsScalar()) continue;
+          const std::string k2 = kv2.first.Scalar();
           if (seen_.count(Dotted(k2.c_str()))) allowed += (allowed.empty() ? "" : ", ") + k2;
         }
         Fail(kv.first, key.c_str(), "unknown field (known here: " + allowed + ")");
