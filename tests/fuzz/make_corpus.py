@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: Apache-2.0
 """Writes the fuzz targets' seed corpora into tests/fuzz/corpus/<target>/ (committed; run again
-only when an input format changes). Frames are the codec tests' (tests/hal/socketcan), commands
+only when an input format changes; files named regression_* are inputs that once crashed a target,
+kept as they are). Frames are the codec tests' (tests/hal/socketcan), commands
 are encoded with the generated vsa_lcm type and signed with vsa_host.signing, the configs are the
 shipped ones. Needs a host-release build (the generated Python types): VSA_BUILD=build/host-release.
 
@@ -9,7 +10,6 @@ shipped ones. Needs a host-release build (the generated Python types): VSA_BUILD
 """
 from __future__ import annotations
 
-import shutil
 import struct
 from pathlib import Path
 
@@ -161,8 +161,10 @@ def command_corpus() -> dict[str, bytes]:
 
 
 def main() -> None:
-    if CORPUS.exists():
-        shutil.rmtree(CORPUS)
+    # regression_* files are inputs that once crashed a target (kept by hand, never rewritten).
+    for old in CORPUS.glob("*/*"):
+        if not old.name.startswith("regression_"):
+            old.unlink()
     sets = {
         "can_codec_fuzz": codec_corpus(),
         "can_master_fuzz": master_corpus(),
@@ -176,7 +178,7 @@ def main() -> None:
         sets["can_bus_config_fuzz"][Path(extra).name] = (ROOT / extra).read_bytes()
     sets["actuator_config_fuzz"]["vcan_actuator.yaml"] = (ROOT / "tests/vcan/vcan_actuator.yaml").read_bytes()
     for target, files in sets.items():
-        (CORPUS / target).mkdir(parents=True)
+        (CORPUS / target).mkdir(parents=True, exist_ok=True)
         for name, data in files.items():
             (CORPUS / target / name).write_bytes(data)
         print(f"{target}: {len(files)} seeds, {sum(len(d) for d in files.values())} bytes")
