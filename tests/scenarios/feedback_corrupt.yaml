@@ -1,4 +1,7 @@
-# 5 % of the link's readings corrupted (a NaN position) for 0.2 s: bad feedback, drives off at once.
+# 5 % of the link's readings corrupted (a NaN position) for 0.2 s. Over LCM the NaN reaches the
+# controller: bad feedback, drives off at once. On CAN the bus master refuses a frame with a
+# non-finite value (counted as ignored; found by can_master_fuzz): the reading is only stale, and
+# control goes on.
 name: feedback_corrupt
 hal: [sim, can]
 seed: 5
@@ -11,3 +14,4 @@ expect:
   faults: [bad_feedback]
   safe: zero_torque
   within_cycles: 40
+  can: {faults: [], safe: running, within_cycles: 0}
