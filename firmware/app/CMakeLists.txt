@@ -22,7 +22,7 @@ add_library(vsa_app
 add_library(vsa::app ALIAS vsa_app)
 target_include_directories(vsa_app PUBLIC include)
 target_link_libraries(vsa_app PUBLIC vsa::control vsa::hal_interface vsa::app_lcm vsa::rt Threads::Threads
-                              PRIVATE vsa::hal_sim CLI11::CLI11 OpenSSL::Crypto vsa::warnings)
+                              PRIVATE vsa::hal_sim vsa::cli OpenSSL::Crypto vsa::warnings)
 # The socketcan backend joins the registry when its folder is in the tree (hal/ is configured
 # after firmware/, so test for the folder, not the target).
 if(EXISTS "${PROJECT_SOURCE_DIR}/hal/socketcan/CMakeLists.txt")

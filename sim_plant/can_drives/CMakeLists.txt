@@ -11,5 +11,5 @@ target_link_libraries(vsa_odrive_emulator PUBLIC vsa::can_codec vsa::plant PRIVA
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(vsa_can_drives src/main.cpp)
 target_link_libraries(vsa_can_drives PRIVATE vsa::odrive_emulator vsa::hal_socketcan vsa::rt vsa::plant vsa::plant_config
-                                             vsa::config_yaml CLI11::CLI11 vsa::warnings)
+                                             vsa::config_yaml vsa::cli vsa::warnings)
 target_compile_definitions(vsa_can_drives PRIVATE VSA_CONFIG_DIR="${PROJECT_SOURCE_DIR}/host_tools/config")

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "vsa/app/app_options.h"
 
-#include <CLI/CLI.hpp>
+#include "vsa/cli/cli.h"
 
 #include <cmath>
 #include <cstdio>
@@ -12,33 +12,8 @@
 namespace vsa::app {
 namespace {
 
-// CLI11 runs a check on the text before converting it; the message is "--flag: <what it says>".
-// Numbers are converted here with strtod/strtoull (CLI11 2.1 takes "-3" for an unsigned).
-CLI::Validator Positive() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || *end != '\0' || !std::isfinite(v) || !(v > 0.0)) {
-          return "must be a number > 0, got '" + text + "'";
-        }
-        return {};
-      },
-      "");
-}
-
-CLI::Validator Count(std::uint64_t lo, std::uint64_t hi, std::string allowed) {
-  return CLI::Validator(
-      [=](std::string& text) -> std::string {
-        char* end = nullptr;
-        const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
-        if (text.empty() || text[0] == '-' || text[0] == '+' || *end != '\0' || v < lo || v > hi) {
-          return "must be " + allowed + ", got '" + text + "'";
-        }
-        return {};
-      },
-      "");
-}
+using cli::Count;
+CLI::Validator Positive() { return cli::Number("a number > 0", cli::AboveZero); }
 
 // The command line, described once: parsing and --help both come from here.
 void Describe(CLI::App& app, AppOptions& o) {
@@ -102,11 +77,6 @@ void Describe(CLI::App& app, AppOptions& o) {
   app.footer("Bad arguments exit with status 2, naming the option and what it allows.");
 }
 
-std::string OptionNames(const CLI::App& app) {
-  std::string names;
-  for (const CLI::Option* option : app.get_options()) names += (names.empty() ? "" : ", ") + option->get_name();
-  return names;
-}
 
 std::string Hz(double value) {
   char text[32];
@@ -128,19 +98,15 @@ AppOptionsParse ParseAppOptions(int argc, const char* const* argv) {
   AppOptions& o = out.options;
   CLI::App app;
   Describe(app, o);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    o.help = true;
-    out.ok = true;
-    return out;
-  } catch (const CLI::ParseError& e) {
-    out.error = e.what();
-    return out;
-  }
-  if (!app.remaining().empty()) {
-    out.error = "unknown option '" + app.remaining().front() + "' (allowed: " + OptionNames(app) + ")";
-    return out;
+  switch (cli::Parse(app, argc, argv, &out.error)) {
+    case cli::Outcome::kHelp:
+      o.help = true;
+      out.ok = true;
+      return out;
+    case cli::Outcome::kError:
+      return out;
+    case cli::Outcome::kRun:
+      break;
   }
   if (o.config_path.empty()) {
     out.error = "--config ACTUATOR.yaml is required (e.g. host_tools/config/default_actuator.yaml)";

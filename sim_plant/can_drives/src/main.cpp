@@ -5,7 +5,7 @@
 #include <poll.h>
 #include <unistd.h>
 
-#include <CLI/CLI.hpp>
+#include "vsa/cli/cli.h"
 
 #include <cerrno>
 #include <csignal>
@@ -46,16 +46,8 @@ struct Options {
   std::string faults;
 };
 
-// CLI11 runs the check on the text before converting it; its message reads "--flag: <this>".
 CLI::Validator Positive() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || *end != '\0' || !(v > 0.0) || v > 1e9) return "must be a number > 0, got '" + text + "'";
-        return {};
-      },
-      "");
+  return cli::Number("a number > 0", [](double v) { return v > 0.0 && v <= 1e9; });
 }
 
 // The command line, described once: parsing and --help both come from here.
@@ -94,28 +86,19 @@ void Describe(CLI::App& app, Options& o) {
   app.footer("Bad arguments exit with status 2, naming the option and what it allows.");
 }
 
-std::string OptionNames(const CLI::App& app) {
-  std::string names;
-  for (const CLI::Option* option : app.get_options()) names += (names.empty() ? "" : ", ") + option->get_name();
-  return names;
-}
 
 // 0: run; 1: --help was printed; 2: bad arguments, `error` says why.
 int ParseArgs(int argc, char** argv, Options* o, std::string* usage, std::string* error) {
   CLI::App app;
   Describe(app, *o);
   *usage = app.help();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    return 1;
-  } catch (const CLI::ParseError& e) {
-    *error = e.what();
-    return 2;
-  }
-  if (!app.remaining().empty()) {
-    *error = "unknown option '" + app.remaining().front() + "' (allowed: " + OptionNames(app) + ")";
-    return 2;
+  switch (cli::Parse(app, argc, argv, error)) {
+    case cli::Outcome::kHelp:
+      return 1;
+    case cli::Outcome::kError:
+      return 2;
+    case cli::Outcome::kRun:
+      break;
   }
   if (o->iface.empty()) {
     *error = "--iface NAME is required";

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "vsa/plant_server/server_args.h"
 
-#include <CLI/CLI.hpp>
+#include "vsa/cli/cli.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -9,23 +9,10 @@
 namespace vsa::plant_server {
 namespace {
 
-// CLI11 runs a check on the text before converting it; the message is "--flag: <what it says>".
-CLI::Validator Number(std::string allowed, bool (*ok)(double)) {
-  return CLI::Validator(
-      [=](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (text.empty() || *end != '\0' || !std::isfinite(v) || !ok(v)) {
-          return "must be " + allowed + ", got '" + text + "'";
-        }
-        return {};
-      },
-      "");
-}
-
-bool Any(double) { return true; }
-bool AboveZero(double v) { return v > 0.0; }
-bool NotNegative(double v) { return v >= 0.0; }
+using cli::Number;
+constexpr auto Any = cli::AnyNumber;
+constexpr auto AboveZero = cli::AboveZero;
+constexpr auto NotNegative = cli::NotNegative;
 
 // The command line, described once: parsing and --help both come from here.
 void Describe(CLI::App& app, ServerArgs& a) {
@@ -83,11 +70,6 @@ void Describe(CLI::App& app, ServerArgs& a) {
   app.footer("Bad arguments exit with status 2, naming the option and what it allows.");
 }
 
-std::string OptionNames(const CLI::App& app) {
-  std::string names;
-  for (const CLI::Option* option : app.get_options()) names += (names.empty() ? "" : ", ") + option->get_name();
-  return names;
-}
 
 }  // namespace
 
@@ -103,19 +85,15 @@ ServerArgsParse ParseServerArgs(int argc, const char* const* argv) {
   ServerArgs& a = out.args;
   CLI::App app;
   Describe(app, a);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    a.help = true;
-    out.ok = true;
-    return out;
-  } catch (const CLI::ParseError& e) {
-    out.error = e.what();
-    return out;
-  }
-  if (!app.remaining().empty()) {
-    out.error = "unknown option '" + app.remaining().front() + "' (allowed: " + OptionNames(app) + ")";
-    return out;
+  switch (cli::Parse(app, argc, argv, &out.error)) {
+    case cli::Outcome::kHelp:
+      a.help = true;
+      out.ok = true;
+      return out;
+    case cli::Outcome::kError:
+      return out;
+    case cli::Outcome::kRun:
+      break;
   }
   if (a.config_path.empty()) {
     out.error = "--config ACTUATOR.yaml is required (e.g. host_tools/config/default_actuator.yaml)";
