@@ -228,6 +228,17 @@ class _Checker:
         return list(zip(value, node.value))
 
 
+def _time_in_order(c, m, key: str, where: str, last: float, end_s: float, what: str) -> float:
+    """m[key], a firmware time >= 0, not before the previous one (`last`) and not past end_s."""
+    t = c.number(m, key, where, lambda v: v >= 0, "a number >= 0 (s)")
+    if t < last:
+        c.fail(m.value_nodes[key], f"{where}.{key}", f"{t:g} s comes before the previous {what}'s {last:g} s: "
+                                                    f"{what}s are in time order")
+    if t > end_s:
+        c.fail(m.value_nodes[key], f"{where}.{key}", f"{t:g} s is past end_s {end_s:g} s")
+    return t
+
+
 def loads(text: str, path: Path | str = "<scenario>") -> Scenario:
     """The scenario in `text`; ScenarioError (file:line: field: what is allowed) if it is bad."""
     from . import script
@@ -267,13 +278,7 @@ def loads(text: str, path: Path | str = "<scenario>") -> Scenario:
     for i, (item, node) in enumerate(c.items(top, "script")):
         where = f"script[{i}]"
         m = c.mapping(item, node, where, STEP_KEYS, ("t_s", "mode"))
-        t_s = c.number(m, "t_s", where, lambda v: v >= 0, "a number >= 0 (s)")
-        if t_s < last:
-            c.fail(m.value_nodes["t_s"], f"{where}.t_s", f"{t_s:g} s comes before the previous step's {last:g} s: "
-                                                         "steps are in time order")
-        if t_s > end_s:
-            c.fail(m.value_nodes["t_s"], f"{where}.t_s", f"{t_s:g} s is past end_s {end_s:g} s")
-        last = t_s
+        t_s = last = _time_in_order(c, m, "t_s", where, last, end_s, "step")
         mode = c.text(m, "mode", where, MODES)
         fields = {}
         for key, kind in STEP_FIELDS.items():
@@ -298,13 +303,7 @@ def loads(text: str, path: Path | str = "<scenario>") -> Scenario:
         kind = c.text(item, "kind", where, list(FAULT_KINDS))
         params, hals_of_kind = FAULT_KINDS[kind]
         m = c.mapping(item, node, where, [*FAULT_KEYS, *params], ("kind", "at_s", *params))
-        at_s = c.number(m, "at_s", where, lambda v: v >= 0, "a number >= 0 (s)")
-        if at_s < last:
-            c.fail(m.value_nodes["at_s"], f"{where}.at_s", f"{at_s:g} s comes before the previous fault's {last:g} s: "
-                                                           "faults are in time order")
-        if at_s > end_s:
-            c.fail(m.value_nodes["at_s"], f"{where}.at_s", f"{at_s:g} s is past end_s {end_s:g} s")
-        last = at_s
+        at_s = last = _time_in_order(c, m, "at_s", where, last, end_s, "fault")
         until_s = None
         if "until_s" in m:
             until_s = c.number(m, "until_s", where, lambda v: v > at_s, f"a number > at_s {at_s:g} (s)")
