@@ -3,11 +3,26 @@
 # CMAKE_PREFIX_PATH), and the lcm-gen rules of our message types. include(VsaLcm) wherever LCM is
 # used; the first inclusion finds the package and makes its targets visible to the whole build.
 #
-# Link `lcm` (shared). The wheel's `lcm-static` names a GLib2::glib target it never defines.
+# liblcm is linked statically (VSA_LCM_STATIC, default ON): the wheel's library is no Debian
+# package, so the installed vsa_firmware (the vsa-firmware .deb, packaging/) must not need it at run
+# time, nor a RUNPATH into the wheel or the board's cache sysroot. The wheel's `lcm-static` names a
+# GLib2::glib target it never defines: it is defined here from the system's libglib-2.0.so.0
+# (Debian libglib2.0-0; found with find_library, which also searches the cross build's sysroot,
+# where there is no glib-2.0.pc for pkg-config).
 include_guard(GLOBAL)
 
 find_package(lcm 1.5 REQUIRED CONFIG)
-foreach(_vsa_lcm_target IN ITEMS lcm lcm-gen lcm-coretypes lcm-java)
+option(VSA_LCM_STATIC "Link liblcm statically (no run-time dependency on the wheel's liblcm.so)" ON)
+if(VSA_LCM_STATIC AND NOT TARGET GLib2::glib)
+  find_library(VSA_GLIB_LIBRARY NAMES glib-2.0 libglib-2.0.so.0)
+  if(NOT VSA_GLIB_LIBRARY)
+    message(FATAL_ERROR "VSA_LCM_STATIC: libglib-2.0.so.0 not found (Debian libglib2.0-0); "
+                        "or configure with -DVSA_LCM_STATIC=OFF to link the wheel's shared liblcm")
+  endif()
+  add_library(GLib2::glib UNKNOWN IMPORTED GLOBAL)
+  set_target_properties(GLib2::glib PROPERTIES IMPORTED_LOCATION "${VSA_GLIB_LIBRARY}")
+endif()
+foreach(_vsa_lcm_target IN ITEMS lcm lcm-static lcm-gen lcm-coretypes lcm-java)
   if(TARGET ${_vsa_lcm_target})
     set_target_properties(${_vsa_lcm_target} PROPERTIES IMPORTED_GLOBAL TRUE)
   endif()
@@ -32,7 +47,8 @@ cmake_dependent_option(VSA_LCM_JAVA "Build the Java jar of the LCM types (for lc
 
 # vsa_lcm_types(<target> PACKAGE <package> FILES <type.lcm>...)
 # Generates C++, Python and (VSA_LCM_JAVA) Java from the .lcm files, one struct per file named as
-# the file. <target> is an INTERFACE library: linking it gives the C++ headers and liblcm.
+# the file. <target> is an INTERFACE library: linking it gives the C++ headers and liblcm
+# (static: VSA_LCM_STATIC).
 # The generated code goes into the build tree (never into git), one folder per language:
 #   <build>/lcmtypes/cpp/<package>/<type>.hpp
 #   <build>/lcmtypes/python/<package>/<type>.py   (vsa_host.lcm_util finds it from VSA_BUILD)
@@ -101,6 +117,10 @@ function(vsa_lcm_types target)
   add_custom_target(${target}_generate ALL DEPENDS ${_outputs})
   add_library(${target} INTERFACE)
   target_include_directories(${target} SYSTEM INTERFACE "${_cpp}")
-  target_link_libraries(${target} INTERFACE lcm)
+  if(VSA_LCM_STATIC)  # the option is a cache variable: seen from every directory, unlike a plain set()
+    target_link_libraries(${target} INTERFACE lcm-static)
+  else()
+    target_link_libraries(${target} INTERFACE lcm)
+  endif()
   add_dependencies(${target} ${target}_generate)
 endfunction()

@@ -18,7 +18,8 @@ add_library(vsa_app
   src/control_loop.cpp
   src/hal_registry.cpp
   src/lcm_links.cpp
-  src/realtime.cpp)
+  src/realtime.cpp
+  src/service_notify.cpp)
 add_library(vsa::app ALIAS vsa_app)
 target_include_directories(vsa_app PUBLIC include)
 target_link_libraries(vsa_app PUBLIC vsa::control vsa::hal_interface vsa::app_lcm vsa::rt Threads::Threads
@@ -28,6 +29,24 @@ target_link_libraries(vsa_app PUBLIC vsa::control vsa::hal_interface vsa::app_lc
 if(EXISTS "${PROJECT_SOURCE_DIR}/hal/socketcan/CMakeLists.txt")
   target_link_libraries(vsa_app PRIVATE vsa::hal_socketcan)
   target_compile_definitions(vsa_app PRIVATE VSA_APP_HAVE_SOCKETCAN=1)
+endif()
+
+# systemd's sd_notify (service_notify: READY, WATCHDOG, STOPPING) where libsystemd is found (Debian
+# libsystemd-dev; the board's sysroot has it too); without it the notifier is a no-op. find_library
+# rather than pkg-config: it looks in the cross build's sysroot by itself.
+option(VSA_SYSTEMD "Use libsystemd's sd_notify when found (the firmware as a Type=notify service)" ON)
+if(VSA_SYSTEMD)
+  find_path(VSA_SYSTEMD_INCLUDE_DIR systemd/sd-daemon.h)
+  find_library(VSA_SYSTEMD_LIBRARY systemd)
+endif()
+if(VSA_SYSTEMD AND VSA_SYSTEMD_INCLUDE_DIR AND VSA_SYSTEMD_LIBRARY)
+  target_include_directories(vsa_app SYSTEM PRIVATE "${VSA_SYSTEMD_INCLUDE_DIR}")
+  target_link_libraries(vsa_app PRIVATE "${VSA_SYSTEMD_LIBRARY}")
+  target_compile_definitions(vsa_app PRIVATE VSA_HAVE_LIBSYSTEMD=1)
+  message(STATUS "vsa_firmware: sd_notify from ${VSA_SYSTEMD_LIBRARY}")
+else()
+  target_compile_definitions(vsa_app PRIVATE VSA_HAVE_LIBSYSTEMD=0)
+  message(STATUS "vsa_firmware: no libsystemd (libsystemd-dev): the service notifier is a no-op")
 endif()
 
 add_executable(vsa_firmware src/main.cpp)

@@ -34,6 +34,7 @@ void ControlLoop::RunCycle(double dt_s, std::uint64_t now_us) {
   stats_.compute_s = Seconds(done_ns - read_ns);
   stats_.compute_max_s = std::max(stats_.compute_max_s, stats_.compute_s);
   Snapshot(now_us);
+  queues_.heartbeat.Beat(cycles_, controller_.status().faults);
 }
 
 void ControlLoop::SubmitCommands(std::uint64_t now_us) {

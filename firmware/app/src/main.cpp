@@ -17,6 +17,7 @@
 #include "vsa/app/hal_registry.h"
 #include "vsa/app/lcm_links.h"
 #include "vsa/app/realtime.h"
+#include "vsa/app/service_notify.h"
 #include "vsa/config_yaml/config_file.h"
 #include "vsa/control/controller.h"
 #include "vsa/lcmtypes/default_url.h"
@@ -154,8 +155,11 @@ int main(int argc, char** argv) {
                options.lockstep ? " (lockstep)" : "", config.control.rate_hz, telemetry_rate_hz, url.c_str(),
                app::Describe(realtime).c_str());
 
+  app::ServiceNotifier service(queues->heartbeat);  // systemd: READY once the loop runs, WATCHDOG while healthy
+  service.Start();
   const std::int64_t start_ns = rt::MonotonicNs();
   const std::uint64_t cycles = loop.Run(g_stop);
+  service.Stop();  // STOPPING=1
   const double loop_s = 1e-9 * static_cast<double>(rt::MonotonicNs() - start_ns);
 
   hal->Stop();

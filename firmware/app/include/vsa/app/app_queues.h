@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdint>
 
+#include "vsa/app/loop_heartbeat.h"
 #include "vsa/control/command.h"
 #include "vsa/rt/doorbell.h"
 #include "vsa/rt/spsc_ring.h"
@@ -26,6 +27,7 @@ struct AppQueues {
   std::atomic<std::uint64_t> commands_dropped{0};       ///< the command ring was full
   /// The command receiver's refusals by lcm_bridge::LinkRefusal (index 0 unused).
   std::array<std::atomic<std::uint64_t>, lcm_bridge::kLinkRefusalCount> link_refused{};
+  LoopHeartbeat heartbeat;  ///< the control thread's cycle count and faults, for the service watchdog
   bool commands_signed = false;  ///< set before the threads start: a command key is configured
 };
 
