@@ -4,6 +4,7 @@
 #   closed_loop the real control code against the real plant, one process
 #   integration across processes and buses (LCM in a private netns, vcan)
 #   python      the host tools' pytest suite
+#   package     the Debian package's unit (systemd-analyze verify)
 include(VsaTest)
 add_subdirectory(architecture)
 add_subdirectory(firmware)
@@ -18,3 +19,4 @@ set_tests_properties(vm_selftest PROPERTIES LABELS vcan TIMEOUT 600)
 add_subdirectory(integration)
 add_subdirectory(vcan)
 add_subdirectory(scenarios)
+add_subdirectory(packaging)

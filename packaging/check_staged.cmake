@@ -1,0 +1,43 @@
+# SPDX-License-Identifier: Apache-2.0
+# Run by cpack on the staged package before it is packed (CPACK_PRE_BUILD_SCRIPTS):
+# the installed vsa_firmware must carry no RPATH/RUNPATH (nothing of the build host: the build
+# tree, the wheel, the board's cache sysroot), and in a cross build every library it needs must
+# have a package in the dependency table (packaging/CMakeLists.txt).
+file(GLOB_RECURSE _binaries "${CPACK_TEMPORARY_INSTALL_DIRECTORY}/*/usr/bin/vsa_firmware"
+                            "${CPACK_TEMPORARY_INSTALL_DIRECTORY}/usr/bin/vsa_firmware")
+if(NOT _binaries)
+  message(FATAL_ERROR "vsa-firmware: no usr/bin/vsa_firmware staged under ${CPACK_TEMPORARY_INSTALL_DIRECTORY}")
+endif()
+set(_readelf "${CPACK_VSA_READELF}")
+if(NOT _readelf)
+  set(_readelf readelf)
+endif()
+foreach(_binary IN LISTS _binaries)
+  execute_process(COMMAND "${_readelf}" -d "${_binary}" OUTPUT_VARIABLE _dynamic RESULT_VARIABLE _rc)
+  if(NOT _rc EQUAL 0)
+    message(FATAL_ERROR "vsa-firmware: readelf -d ${_binary} failed")
+  endif()
+  if(_dynamic MATCHES "\\((RPATH|RUNPATH)\\)[^\n]*")
+    message(FATAL_ERROR "vsa-firmware: the staged vsa_firmware carries a build-host path: ${CMAKE_MATCH_0}")
+  endif()
+  string(REGEX MATCHALL "Shared library: \\[[^]]+\\]" _needed "${_dynamic}")
+  set(_sonames "")
+  foreach(_line IN LISTS _needed)
+    string(REGEX REPLACE "Shared library: \\[([^]]+)\\]" "\\1" _soname "${_line}")
+    list(APPEND _sonames "${_soname}")
+    if(CPACK_VSA_CROSS)
+      set(_known FALSE)
+      foreach(_entry IN LISTS CPACK_VSA_SONAME_PACKAGES)
+        if(_entry MATCHES "^([^=]+)=" AND CMAKE_MATCH_1 STREQUAL _soname)
+          set(_known TRUE)
+        endif()
+      endforeach()
+      if(NOT _known)
+        message(FATAL_ERROR "vsa-firmware: vsa_firmware needs ${_soname}, which has no package in "
+                            "VSA_DEB_SONAME_PACKAGES (packaging/CMakeLists.txt): add its Debian package")
+      endif()
+    endif()
+  endforeach()
+  list(JOIN _sonames ", " _sonames)
+  message(STATUS "vsa-firmware: vsa_firmware needs ${_sonames}; no RPATH/RUNPATH")
+endforeach()
