@@ -29,17 +29,26 @@ def run(*args, **kwargs):
     return subprocess.run([str(a) for a in args], capture_output=True, text=True, **kwargs)
 
 
-@pytest.fixture(scope="module")
-def deb():
-    if not (BUILD / "firmware/app/vsa_firmware").exists():
-        pytest.skip(f"{BUILD} has no vsa_firmware: run host_tools/vsa build")
-    done = run(ROOT / "host_tools/vsa", "package", "--arch", "amd64", env=dict(os.environ, VSA_SKIP_VM="1"))
+BOARD = ROOT / "build" / "board-aarch64"
+DEPENDENCY = re.compile(r"[a-z0-9][a-z0-9+.-]+( \((>=|<=|=|>>|<<) [0-9][0-9A-Za-z.+~:-]*\))?")
+
+
+def make_package(arch, tree):
+    done = run(ROOT / "host_tools/vsa", "package", "--arch", arch, env=dict(os.environ, VSA_SKIP_VM="1"))
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
     assert len(lines) == 1, f"stdout must be the .deb's path alone, got {done.stdout!r}"
     path = Path(lines[0])
-    assert path.is_file() and path.parent == BUILD / "packages", path
+    assert path.is_file() and path.parent == tree / "packages", path
+    assert path.name.startswith("vsa-firmware_") and path.name.endswith(f"_{arch}.deb"), path.name
     return path
+
+
+@pytest.fixture(scope="module")
+def deb():
+    if not (BUILD / "firmware/app/vsa_firmware").exists():
+        pytest.skip(f"{BUILD} has no vsa_firmware: run host_tools/vsa build")
+    return make_package("amd64", BUILD)
 
 
 def control(deb_path):
@@ -81,6 +90,8 @@ def test_control_names_the_real_dependencies_and_the_version_of_the_build(deb, u
     assert fields["Package"] == "vsa-firmware"
     assert fields["Architecture"] == "amd64"
     assert re.fullmatch(r"[0-9][0-9A-Za-z.+~]*", fields["Version"]), fields["Version"]
+    bad = [d for d in fields["Depends"].split(", ") if not DEPENDENCY.fullmatch(d)]
+    assert not bad, f"malformed dependencies {bad} in {fields['Depends']}"
     names = depends(fields)
     assert RUNTIME_PACKAGES <= names, f"missing: {RUNTIME_PACKAGES - names}; Depends: {fields['Depends']}"
     assert {"adduser", "iproute2"} <= names, fields["Depends"]
@@ -131,6 +142,41 @@ def test_the_cross_builds_dependency_table_matches_dpkg_shlibdeps(deb, unpacked)
     needed = re.findall(r"Shared library: \[([^]]+)\]", run("readelf", "-d", unpacked / "usr/bin/vsa_firmware").stdout)
     assert set(needed) <= set(table), f"sonames without a package in the table: {set(needed) - set(table)}"
     assert set(table.values()) == depends(control(deb)) - {"adduser", "iproute2"}
+
+
+def test_the_arm64_package_depends_on_what_its_binary_needs_in_the_versions_debian_has(tmp_path):
+    """The board's package (cross tier's tree; skipped where it is not built): Depends from the table,
+    well formed, covering every NEEDED soname of the aarch64 binary, each satisfied by the Debian 12
+    arm64 package the sysroot was made from."""
+    if not (BOARD / "firmware/app/vsa_firmware").exists():
+        pytest.skip(f"{BOARD} has no vsa_firmware (host_tools/vsa build --board aarch64 makes it)")
+    path = make_package("arm64", BOARD)
+    fields = control(path)
+    assert fields["Architecture"] == "arm64"
+    entries = fields["Depends"].split(", ")
+    assert all(DEPENDENCY.fullmatch(d) for d in entries), fields["Depends"]
+    assert run("dpkg-deb", "-x", path, tmp_path).returncode == 0
+    binary = tmp_path / "usr/bin/vsa_firmware"
+    assert "AArch64" in run("readelf", "-h", binary).stdout
+    dynamic = run("readelf", "-d", binary).stdout
+    assert "RUNPATH" not in dynamic and "RPATH" not in dynamic, dynamic
+    table = soname_table()
+    needed = re.findall(r"Shared library: \[([^]]+)\]", dynamic)
+    assert set(needed) <= set(table), set(needed) - set(table)
+    assert {table[n] for n in needed} <= depends(fields)
+    debs = Path(run(ROOT / "host_tools/cross/sysroot-arm64", "--dir").stdout.strip()).parent / "debs-arm64"
+    checked = 0
+    for entry in entries:
+        m = re.fullmatch(r"(\S+) \((\S+) (\S+)\)", entry)
+        found = sorted(debs.glob(f"{m.group(1)}_*_arm64.deb")) if m else []
+        if not found:
+            continue
+        have = run("dpkg-deb", "-f", found[-1], "Version").stdout.strip()
+        assert run("dpkg", "--compare-versions", have, m.group(2).replace(">=", "ge"), m.group(3)).returncode == 0, \
+            f"{entry}: Debian 12 arm64 has {have}"
+        checked += 1
+    if debs.is_dir():
+        assert checked >= 5, f"only {checked} versioned dependencies found among {debs}"
 
 
 # ------------------------------------------------------------------ the version scheme
