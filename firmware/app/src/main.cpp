@@ -93,6 +93,8 @@ int main(int argc, char** argv) {
                  "actuator (--command-key FILE makes them signed)\n");
   }
 
+  app::ServiceNotifyOptions notify;  // which latched faults stop feeding systemd's watchdog
+  if (!app::ServiceNotifyOptionsFromEnvironment(&notify, &error)) return Fail(error);
   const std::string url = options.lcm_url.empty() ? kDefaultLcmUrl : options.lcm_url;
   app::HalArgs hal_args;
   hal_args.config = &config;
@@ -155,7 +157,7 @@ int main(int argc, char** argv) {
                options.lockstep ? " (lockstep)" : "", config.control.rate_hz, telemetry_rate_hz, url.c_str(),
                app::Describe(realtime).c_str());
 
-  app::ServiceNotifier service(queues->heartbeat);  // systemd: READY once the loop runs, WATCHDOG while healthy
+  app::ServiceNotifier service(queues->heartbeat, notify);  // systemd: READY once the loop runs, WATCHDOG while healthy
   service.Start();
   const std::int64_t start_ns = rt::MonotonicNs();
   const std::uint64_t cycles = loop.Run(g_stop);

@@ -22,6 +22,29 @@ std::string Hex(std::uint32_t value) {
 
 }  // namespace
 
+bool ServiceNotifyOptionsFromEnvironment(ServiceNotifyOptions* options, std::string* error) {
+  const char* value = std::getenv("VSA_WATCHDOG_FAULTS");
+  const std::string text = value != nullptr ? value : "";
+  if (text.empty() || text == "all") {
+    options->stop_feeding_faults = 0xffffffffu;
+    return true;
+  }
+  if (text == "none") {
+    options->stop_feeding_faults = 0;
+    return true;
+  }
+  char* end = nullptr;
+  const unsigned long mask = std::strtoul(text.c_str(), &end, 16);
+  if (text.size() > 2 && text.compare(0, 2, "0x") == 0 && end != nullptr && *end == '\0' && mask <= 0xffffffffu) {
+    options->stop_feeding_faults = static_cast<std::uint32_t>(mask);
+    return true;
+  }
+  *error = "VSA_WATCHDOG_FAULTS '" + text +
+           "': allowed: all (any latched fault stops feeding the systemd watchdog), none (only a stalled loop "
+           "does), or a fault mask in hex, e.g. 0x100";
+  return false;
+}
+
 ServiceNotifier::ServiceNotifier(const LoopHeartbeat& heartbeat, const ServiceNotifyOptions& options)
     : heartbeat_(heartbeat), options_(options) {
 #if VSA_HAVE_LIBSYSTEMD

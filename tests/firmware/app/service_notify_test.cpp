@@ -192,6 +192,39 @@ TEST_F(ServiceNotifyTest, ALatchedFaultStopsTheFeedingUnlessMaskedOut) {
   EXPECT_EQ(got[2], "STATUS=latched faults 0x100 at cycle 5: watchdog not fed");
 }
 
+// Not about the socket: runs also without libsystemd.
+TEST(ServiceNotifyOptionsTest, WhichFaultsStopTheFeedingComesFromTheEnvironment) {
+  struct Row {
+    const char* value;  // nullptr: unset
+    bool ok;
+    std::uint32_t mask;
+  };
+  const Row rows[] = {{nullptr, true, 0xffffffffu}, {"", true, 0xffffffffu}, {"all", true, 0xffffffffu},
+                      {"none", true, 0u},           {"0x104", true, 0x104u}, {"0x0", true, 0u},
+                      {"104", false, 0},            {"0x", false, 0},        {"0x1g", false, 0},
+                      {"0x100000000", false, 0},    {"some", false, 0}};
+  for (const Row& row : rows) {
+    if (row.value == nullptr) {
+      unsetenv("VSA_WATCHDOG_FAULTS");
+    } else {
+      setenv("VSA_WATCHDOG_FAULTS", row.value, 1);
+    }
+    ServiceNotifyOptions options;
+    options.stop_feeding_faults = 7;
+    std::string error;
+    const bool ok = ServiceNotifyOptionsFromEnvironment(&options, &error);
+    const std::string label = row.value == nullptr ? "(unset)" : row.value;
+    EXPECT_EQ(ok, row.ok) << label;
+    if (row.ok) {
+      EXPECT_EQ(options.stop_feeding_faults, row.mask) << label;
+    } else {
+      EXPECT_EQ(options.stop_feeding_faults, 7u) << label << ": untouched when refused";
+      EXPECT_NE(error.find("VSA_WATCHDOG_FAULTS '" + label + "': allowed: all"), std::string::npos) << error;
+    }
+  }
+  unsetenv("VSA_WATCHDOG_FAULTS");
+}
+
 // The helper thread as the firmware runs it: a "loop" thread beats, the notifier says READY and
 // feeds; the loop stalls, the feeding stops; Stop says STOPPING. Bounded waits only.
 TEST_F(ServiceNotifyTest, TheHelperThreadFeedsALiveLoopAndStopsFeedingAStalledOne) {

@@ -26,6 +26,11 @@ struct ServiceNotifyOptions {
   std::int64_t watchdog_interval_us = 0;
 };
 
+/// Reads $VSA_WATCHDOG_FAULTS into `options->stop_feeding_faults`: unset or "all" (any latched
+/// fault stops the feeding), "none" (only a stalled loop does), or a FaultBit mask ("0x104").
+/// False, with `error` naming the value and what is allowed, on anything else.
+bool ServiceNotifyOptionsFromEnvironment(ServiceNotifyOptions* options, std::string* error);
+
 /// Watches a LoopHeartbeat and speaks systemd's notify protocol for it.
 class ServiceNotifier {
  public:
