@@ -299,3 +299,55 @@ def test_can_setup(fake_ip, case, args, show, env, rc, calls, says):
     assert done.returncode == rc, (case, done.stderr)
     assert log == calls, case
     assert says in done.stderr, (case, done.stderr)
+
+
+# ------------------------------------------------------------------ the maintainer scripts
+# Against stand-ins for getent, adduser, systemctl and deb-systemd-helper that record their calls.
+# This host runs no systemd (no /run/systemd/system), so the scripts take their chroot branch here
+# (deb-systemd-helper); the systemctl branch is read, not run.
+
+STANDIN = """#!/bin/sh
+echo "$(basename "$0") $*" >>"$CALLS"
+if [ "$(basename "$0")" = getent ] && [ -n "${HAVE_USER:-}" ]; then echo "vsa:x:999:999::/nonexistent:/usr/sbin/nologin"; exit 0; fi
+[ "$(basename "$0")" = getent ] && exit 2
+exit 0
+"""
+
+
+@pytest.fixture
+def maintainer(tmp_path):
+    if Path("/run/systemd/system").exists():
+        pytest.skip("systemd runs here: the scripts would talk to it")
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    for tool in ("getent", "adduser", "systemctl", "deb-systemd-helper"):
+        (bin_dir / tool).write_text(STANDIN)
+        (bin_dir / tool).chmod(0o755)
+
+    def call(script, *args, **env):
+        calls = tmp_path / "calls"
+        calls.write_text("")
+        environment = dict(os.environ, PATH=f"{bin_dir}:/usr/bin:/bin", CALLS=str(calls), **env)
+        done = run("sh", PACKAGING / "debian" / script, *args, env=environment, timeout=30)
+        assert done.returncode == 0, done.stderr
+        return calls.read_text().splitlines()
+    return call
+
+
+def test_postinst_makes_the_system_user_once_and_enables_the_unit(maintainer):
+    assert maintainer("postinst", "configure", "") == [
+        "getent passwd vsa",
+        "adduser --system --group --no-create-home --home /nonexistent --gecos VSA actuator firmware --quiet vsa",
+        "deb-systemd-helper enable vsa-firmware.service"]
+    assert maintainer("postinst", "configure", "0.1.0~5.gabcdef0", HAVE_USER="1") == [
+        "getent passwd vsa", "deb-systemd-helper enable vsa-firmware.service"]
+
+
+def test_prerm_and_postrm_disable_on_removal_and_forget_on_purge_keeping_the_user(maintainer):
+    assert maintainer("prerm", "upgrade", "0.2") == []
+    assert maintainer("prerm", "remove") == ["deb-systemd-helper disable vsa-firmware.service"]
+    assert maintainer("postrm", "remove") == []
+    assert maintainer("postrm", "purge") == ["deb-systemd-helper purge vsa-firmware.service"]
+    text = "".join((PACKAGING / "debian" / s).read_text() for s in ("postinst", "prerm", "postrm"))
+    assert "deluser" not in text.replace("deluser --system vsa", ""), "purge keeps the user"
+    assert "systemctl try-restart vsa-firmware.service" in text and "systemctl stop vsa-firmware.service" in text
