@@ -15,6 +15,7 @@ std::unique_ptr<Hal> MakeSim(const HalArgs& args, std::string* error) {
   options.feedback_timeout_s = args.config->control.feedback_timeout_s;
   options.lockstep_timeout_s = args.lockstep_timeout_s;
   options.start_timeout_s = args.start_timeout_s;
+  options.actuator = args.config->name.c_str();
   return MakeSimHal(args.lcm_url, options, error);
 }
 

@@ -28,6 +28,25 @@ bool FieldRuleHolds(FieldRule rule, double value) {
   return false;
 }
 
+const char* CheckActuatorName(const char* name, int length) {
+  if (name == nullptr || length < 1 || length > ActuatorName::kMaxLength) return kActuatorNameRule;
+  if (name[0] < 'a' || name[0] > 'z') return kActuatorNameRule;
+  for (int i = 0; i < length; ++i) {
+    const char c = name[i];
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+    if (!ok) return kActuatorNameRule;
+  }
+  return nullptr;
+}
+
+bool SetActuatorName(const char* name, int length, ActuatorName* out) {
+  *out = ActuatorName{};
+  if (CheckActuatorName(name, length) != nullptr) return false;
+  for (int i = 0; i < length; ++i) out->text[i] = name[i];
+  out->text[length] = '\0';
+  return true;
+}
+
 ConfigError CheckConsistency(const ActuatorConfig& c) {
   const SpringConfig& s = c.spring;
   if (s.x_r_min_m >= s.x_r_max_m) {

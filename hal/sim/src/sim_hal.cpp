@@ -9,6 +9,7 @@
 #include <vsa_lcm/plant_feedback_t.hpp>
 
 #include "vsa/hal/sim/plant_wire.h"
+#include "vsa/lcmtypes/channel_name.h"
 #include "vsa/rt/clock.h"
 
 namespace vsa {
@@ -23,7 +24,16 @@ constexpr int kIoPollMs = 50;
 
 }  // namespace
 
-SimHal::SimHal(lcm::LCM& lcm, const SimHalOptions& options) : lcm_(lcm), options_(options) {}
+SimHal::SimHal(lcm::LCM& lcm, const SimHalOptions& options)
+    : lcm_(lcm),
+      options_(options),
+      command_channel_(ChannelName(options.actuator, lcm_bridge::kMotorCommandChannel)),
+      feedback_channel_(ChannelName(options.actuator, lcm_bridge::kPlantFeedbackChannel)),
+      no_feedback_reason_("no feedback from the plant on " + feedback_channel_ +
+                          " within the start timeout (is vsa_sim_plant running on the same LCM URL" +
+                          (options.actuator.empty() ? std::string("?)")
+                                                    : ", with the same actuator config (name: " +
+                                                          options.actuator + ")?)")) {}
 
 SimHal::~SimHal() { Stop(); }
 
@@ -37,9 +47,9 @@ bool SimHal::Start(const char** reason) {
     *reason = "eventfd() failed: cannot wake the sim HAL's threads";
     return false;
   }
-  subscription_ = lcm_.subscribe(lcm_bridge::kPlantFeedbackChannel, &SimHal::OnFeedback, this);
+  subscription_ = lcm_.subscribe(feedback_channel_, &SimHal::OnFeedback, this);
   if (subscription_ == nullptr) {
-    *reason = "cannot subscribe to VSA_PLANT_FEEDBACK";
+    *reason = "cannot subscribe to the plant's feedback channel";
     return false;
   }
   stopping_.store(false);
@@ -53,8 +63,7 @@ bool SimHal::Start(const char** reason) {
     const std::int64_t left = deadline - MonotonicNs();
     if (left <= 0) {
       Stop();
-      *reason = "no feedback from the plant on VSA_PLANT_FEEDBACK within the start timeout "
-                "(is vsa_sim_plant running on the same LCM URL?)";
+      *reason = no_feedback_reason_.c_str();
       return false;
     }
     rx_bell_.Wait(static_cast<double>(left) * 1e-9);
@@ -165,7 +174,7 @@ void SimHal::SendQueued() {
   Encoded encoded;
   while (tx_queue_.TryPop(&encoded)) {
     // The C API takes the channel as a C string: no std::string to build per message.
-    lcm_publish(lcm_.getUnderlyingLCM(), lcm_bridge::kMotorCommandChannel, encoded.bytes.data(),
+    lcm_publish(lcm_.getUnderlyingLCM(), command_channel_.c_str(), encoded.bytes.data(),
                 static_cast<unsigned>(encoded.size));
     commands_sent_.fetch_add(1, std::memory_order_relaxed);
   }

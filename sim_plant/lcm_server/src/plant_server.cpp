@@ -13,6 +13,7 @@
 #include <vsa_lcm/plant_state_t.hpp>
 
 #include "vsa/hal/sim/plant_wire.h"
+#include "vsa/lcmtypes/channel_name.h"
 #include "vsa/rt/clock.h"
 #include "vsa/sim/hal_link.h"
 #include "vsa/plant_server/plant_state_lcm.h"
@@ -33,6 +34,9 @@ PlantServer::PlantServer(lcm::LCM& lcm, sim::Plant& plant, const PlantServerOpti
     : lcm_(lcm),
       plant_(plant),
       options_(options),
+      command_channel_(ChannelName(options.actuator, lcm_bridge::kMotorCommandChannel)),
+      feedback_channel_(ChannelName(options.actuator, lcm_bridge::kPlantFeedbackChannel)),
+      state_channel_(ChannelName(options.actuator, kPlantStateChannel)),
       period_s_(1.0 / options.rate_hz),
       state_decimation_(Decimation(options.rate_hz, options.state_rate_hz)) {
   if (options.faults != nullptr) plant_faults_.emplace(*options.faults);
@@ -47,9 +51,9 @@ bool PlantServer::Start(std::string* error) {
     *error = "LCM is not usable (check --lcm-url)";
     return false;
   }
-  subscription_ = lcm_.subscribe(lcm_bridge::kMotorCommandChannel, &PlantServer::OnCommand, this);
+  subscription_ = lcm_.subscribe(command_channel_, &PlantServer::OnCommand, this);
   if (subscription_ == nullptr) {
-    *error = "cannot subscribe to VSA_MOTOR_COMMAND";
+    *error = "cannot subscribe to " + command_channel_;
     return false;
   }
   // A lockstep firmware sends one command per answer: never let LCM drop one.
@@ -144,7 +148,7 @@ void PlantServer::StepAndPublish(int periods, const sim::DriveInput& input, bool
 
 void PlantServer::SendFeedback() {
   if (feedback_size_ <= 0) return;
-  lcm_publish(lcm_.getUnderlyingLCM(), lcm_bridge::kPlantFeedbackChannel, feedback_bytes_.data(),
+  lcm_publish(lcm_.getUnderlyingLCM(), feedback_channel_.c_str(), feedback_bytes_.data(),
               static_cast<unsigned>(feedback_size_));
   ++stats_.feedback_sent;
 }
@@ -153,7 +157,7 @@ void PlantServer::SendState() {
   const vsa_lcm::plant_state_t message = ToLcm(plant_.state(), plant_.environment(), stats_.last_cycle);
   const int size = message.encode(state_bytes_.data(), 0, static_cast<int>(state_bytes_.size()));
   if (size <= 0) return;
-  lcm_publish(lcm_.getUnderlyingLCM(), kPlantStateChannel, state_bytes_.data(),
+  lcm_publish(lcm_.getUnderlyingLCM(), state_channel_.c_str(), state_bytes_.data(),
               static_cast<unsigned>(size));
   ++stats_.states_sent;
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "vsa/testing/config_text.h"
 
@@ -206,6 +207,37 @@ TEST_F(ConfigFileTest, AQuotedNumberIsRefused) {
   const std::string where = "bad.yaml:" + std::to_string(LineOf(text, "length_m")) + ": spring.length_m: ";
   EXPECT_EQ(dut.error.rfind(where, 0), 0u) << dut.error;
   EXPECT_NE(dut.error.find("quoted string '0.060'"), std::string::npos) << dut.error;
+}
+
+TEST_F(ConfigFileTest, TheNameIsOptionalAndReadBack) {
+  EXPECT_TRUE(LoadActuatorConfig(DefaultPath()).config.name.empty());  // none: unprefixed channels
+  const ConfigLoad dut = Parse("name: knee-2_l\n" + DefaultText());
+  ASSERT_TRUE(dut.ok) << dut.error;
+  EXPECT_STREQ(dut.config.name.c_str(), "knee-2_l");
+  const ConfigLoad again = Parse(ActuatorConfigToYaml(dut.config));
+  ASSERT_TRUE(again.ok) << again.error;
+  EXPECT_STREQ(again.config.name.c_str(), "knee-2_l");
+  const ConfigLoad longest = Parse("name: " + std::string(32, 'a') + "\n" + DefaultText());
+  EXPECT_TRUE(longest.ok) << longest.error;
+}
+
+TEST_F(ConfigFileTest, ABadNameIsRefusedNamingTheRule) {
+  for (const std::string& bad : std::vector<std::string>{"Knee", "2knee", "knee/left", "knee left", "'k\u00e9'", "''", "[a, b]", "",
+                                std::string(33, 'a')}) {
+    const std::string text = DefaultText() + "name: " + bad + "\n";
+    const ConfigLoad dut = Parse(text);
+    EXPECT_FALSE(dut.ok) << bad;
+    const std::string where = "bad.yaml:" + std::to_string(LineOf(text, "name:")) + ": name: must be ";
+    EXPECT_EQ(dut.error.rfind(where, 0), 0u) << dut.error;
+    EXPECT_NE(dut.error.find("1..32 characters of a-z, 0-9, '_' and '-', starting with a letter"), std::string::npos)
+        << dut.error;
+  }
+}
+
+TEST_F(ConfigFileTest, TheNameGivenTwiceIsRefused) {
+  const ConfigLoad dut = Parse("name: knee\n" + DefaultText() + "name: hip\n");
+  EXPECT_FALSE(dut.ok);
+  EXPECT_NE(dut.error.find("name: given twice"), std::string::npos) << dut.error;
 }
 
 }  // namespace

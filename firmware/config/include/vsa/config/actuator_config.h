@@ -95,8 +95,29 @@ struct EncoderConfig {
   }
 };
 
+/// The actuator's name (optional top-level `name:`): prefixes its LCM channels (`knee/VSA_TELEMETRY`)
+/// so several actuators share one network. Empty: today's unprefixed channels. Allowed: 1..32
+/// characters of a-z, 0-9, '_' and '-', starting with a letter (CheckActuatorName).
+struct ActuatorName {
+  static constexpr int kMaxLength = 32;
+  char text[kMaxLength + 1] = {};  ///< NUL-terminated
+  bool empty() const { return text[0] == '\0'; }
+  const char* c_str() const { return text; }
+};
+
+/// The rule for a name of `length` characters (not NUL-terminated): nullptr when it holds, else
+/// what is allowed. Sets nothing.
+const char* CheckActuatorName(const char* name, int length);
+/// What CheckActuatorName allows, in words.
+inline constexpr const char* kActuatorNameRule =
+    "1..32 characters of a-z, 0-9, '_' and '-', starting with a letter";
+/// Copies a name that CheckActuatorName accepted into `out`; false (leaving it empty) otherwise.
+bool SetActuatorName(const char* name, int length, ActuatorName* out);
+
 /// The whole actuator: one YAML file, read by every program.
 struct ActuatorConfig {
+  /// Not in Visit(): an optional text field, read and written by vsa/config_yaml beside the list.
+  ActuatorName name;
   SpringConfig spring;
   BallScrewConfig ball_screw;
   MotorConfig motor1{0.01, 0.05, 30.0, 20.0, 2.0, 0.5};

@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <initializer_list>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -43,6 +44,9 @@ class YamlReader {
     double d = 0.0;
     if (ReadNumber(key, &d, rule, static_cast<double>(std::numeric_limits<int>::max()))) *value = static_cast<int>(d);
   }
+
+  /// A top-level key the caller reads itself (not in the Visit() list): not refused as unknown.
+  void Allow(const std::string& key) { seen_.insert(key); }
 
   void Finish() {
     if (!failed()) RefuseUnknownKeys(stack_.front());
@@ -189,9 +193,10 @@ class YamlWriter {
 /// unknown keys refused; on
 /// failure returns false and sets `error` to "name:LINE: dotted.field: what, and what is allowed".
 /// `root_out`, when given, receives the parsed document (for line numbers of later checks).
+/// `optional_keys`: top-level keys outside the Visit() list that the caller reads from root_out.
 template <typename T>
 bool ParseYamlConfig(const std::string& yaml_text, const std::string& name, T* out, std::string* error,
-                     YAML::Node* root_out = nullptr) {
+                     YAML::Node* root_out = nullptr, std::initializer_list<const char*> optional_keys = {}) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -208,6 +213,7 @@ bool ParseYamlConfig(const std::string& yaml_text, const std::string& name, T* o
     return false;
   }
   config_detail::YamlReader reader(root, name);
+  for (const char* key : optional_keys) reader.Allow(key);
   out->Visit(reader);
   reader.Finish();
   if (reader.failed()) {

@@ -31,6 +31,9 @@ struct SimHalOptions {
   double lockstep_resend_s = 0.02;
   /// Start(): the longest wait for the plant's first feedback.
   double start_timeout_s = 2.0;
+  /// The actuator's name (its config's `name:`): the plant link's channels are prefixed with it
+  /// (vsa::ChannelName), so plants of two named actuators on one LCM network do not cross.
+  std::string actuator;
 };
 
 /// What the backend has seen, for tests and diagnostics (any thread may read).
@@ -43,8 +46,8 @@ struct SimHalCounters {
   std::uint64_t lockstep_resends = 0;
 };
 
-/// The `sim` HAL backend: motor commands out on VSA_MOTOR_COMMAND, feedback in on
-/// VSA_PLANT_FEEDBACK. Read() and Write() run on the control thread and neither allocates nor
+/// The `sim` HAL backend: motor commands out on [NAME/]VSA_MOTOR_COMMAND, feedback in on
+/// [NAME/]VSA_PLANT_FEEDBACK. Read() and Write() run on the control thread and neither allocates nor
 /// locks: Write() encodes into a buffer of a lock-free ring, and this backend's own I/O thread
 /// sends it and receives feedback. The Feedback it returns is the same in lockstep and real
 /// time; only the timing differs.
@@ -86,6 +89,9 @@ class SimHal final : public Hal {
 
   lcm::LCM& lcm_;
   const SimHalOptions options_;
+  const std::string command_channel_;   // [NAME/]VSA_MOTOR_COMMAND
+  const std::string feedback_channel_;  // [NAME/]VSA_PLANT_FEEDBACK
+  const std::string no_feedback_reason_;
   lcm::Subscription* subscription_ = nullptr;
   std::thread io_thread_;
   std::atomic<bool> stopping_{false};

@@ -33,6 +33,9 @@ struct PlantServerOptions {
   /// plant-level ones through sim::PlantFaults; death, silence, dropped answers, axis errors and
   /// a refused closed loop here (the sim wire's health bits and drive errors).
   const sim::FaultSchedule* faults = nullptr;
+  /// The actuator's name (its config's `name:`): every channel is prefixed with it, as the
+  /// firmware's sim HAL does (vsa::ChannelName).
+  std::string actuator;
 };
 
 /// What the server has done; read it from the thread that runs it, or after Run returns.
@@ -94,6 +97,9 @@ class PlantServer {
   lcm::LCM& lcm_;
   sim::Plant& plant_;
   const PlantServerOptions options_;
+  const std::string command_channel_;   // [NAME/]VSA_MOTOR_COMMAND
+  const std::string feedback_channel_;  // [NAME/]VSA_PLANT_FEEDBACK
+  const std::string state_channel_;     // [NAME/]VSA_PLANT_STATE
   const double period_s_;
   const std::int64_t state_decimation_;
   lcm::Subscription* subscription_ = nullptr;
