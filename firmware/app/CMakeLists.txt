@@ -6,6 +6,7 @@
 #   vsa_firmware  the program
 # The HAL backends are linked privately, for the registry alone (--hal sim|can).
 include(VsaLcm)
+include(VsaBuildInfo)
 find_package(Threads REQUIRED)
 add_subdirectory(lcm)
 find_package(CLI11 CONFIG REQUIRED)
@@ -17,10 +18,13 @@ add_library(vsa_app
   src/command_auth.cpp
   src/control_loop.cpp
   src/hal_registry.cpp
+  src/identity_source.cpp
   src/lcm_links.cpp
   src/realtime.cpp)
 add_library(vsa::app ALIAS vsa_app)
 target_include_directories(vsa_app PUBLIC include)
+# vsa/app/build_info.h (version, commit, build type, target), regenerated when git's HEAD moves.
+vsa_build_info(vsa_app)
 target_link_libraries(vsa_app PUBLIC vsa::control vsa::hal_interface vsa::app_lcm vsa::rt Threads::Threads
                               PRIVATE vsa::hal_sim vsa::cli OpenSSL::Crypto vsa::warnings)
 # The socketcan backend joins the registry when its folder is in the tree (hal/ is configured

@@ -5,10 +5,14 @@
 
 #include <vsa_lcm/actuator_command_t.hpp>
 #include <vsa_lcm/event_t.hpp>
+#include <vsa_lcm/identity_t.hpp>
 #include <vsa_lcm/telemetry_t.hpp>
+
+#include <algorithm>
 
 #include "vsa/app/lcm/channels.h"
 #include "vsa/app/lcm/translate.h"
+#include "vsa/rt/clock.h"
 
 namespace vsa::app {
 namespace {
@@ -16,11 +20,19 @@ namespace {
 // How often an idle helper looks at its stop flag.
 constexpr int kIdlePollMs = 100;
 constexpr double kIdleWaitS = 0.1;
+// Identity: once a second, and a request answered at most this often (10 a second).
+constexpr std::int64_t kIdentityPeriodNs = 1'000'000'000;
+constexpr std::int64_t kIdentityMinGapNs = 100'000'000;
 
 }  // namespace
 
-CommandReceiver::CommandReceiver(const std::string& lcm_url, AppQueues& queues, const CommandGateOptions& gate)
-    : lcm_(lcm_url), url_(lcm_url), queues_(queues), gate_(gate) {
+CommandReceiver::CommandReceiver(const std::string& lcm_url, AppQueues& queues, const CommandGateOptions& gate,
+                                 const std::string& actuator)
+    : lcm_(lcm_url),
+      url_(lcm_url),
+      channel_(ChannelName(actuator, lcm_bridge::kCommandChannel)),
+      queues_(queues),
+      gate_(gate) {
   queues_.commands_signed = gate.have_key;
 }
 
@@ -31,9 +43,9 @@ bool CommandReceiver::Start(std::string* error) {
     *error = "cannot open LCM on '" + url_ + "' for commands (check --lcm-url)";
     return false;
   }
-  subscription_ = lcm_.subscribe(lcm_bridge::kCommandChannel, &CommandReceiver::OnCommand, this);
+  subscription_ = lcm_.subscribe(channel_, &CommandReceiver::OnCommand, this);
   if (subscription_ == nullptr) {
-    *error = "cannot subscribe to VSA_COMMAND";
+    *error = "cannot subscribe to " + channel_;
     return false;
   }
   subscription_->setQueueCapacity(256);
@@ -78,14 +90,33 @@ void CommandReceiver::OnCommand(const lcm::ReceiveBuffer* buffer, const std::str
   }
 }
 
-TelemetryPublisher::TelemetryPublisher(const std::string& lcm_url, AppQueues& queues)
-    : lcm_(lcm_url), url_(lcm_url), queues_(queues) {}
+TelemetryPublisher::TelemetryPublisher(const std::string& lcm_url, AppQueues& queues, const std::string& actuator)
+    : lcm_(lcm_url),
+      url_(lcm_url),
+      telemetry_channel_(ChannelName(actuator, lcm_bridge::kTelemetryChannel)),
+      event_channel_(ChannelName(actuator, lcm_bridge::kEventChannel)),
+      identity_channel_(ChannelName(actuator, lcm_bridge::kIdentityChannel)),
+      identity_request_channel_(ChannelName(actuator, lcm_bridge::kIdentityRequestChannel)),
+      queues_(queues) {}
+
+void TelemetryPublisher::EnableIdentity(const lcm_bridge::IdentityInfo& info, double stall_after_s) {
+  identity_enabled_ = true;
+  identity_ = info;
+  stall_after_ns_ = static_cast<std::int64_t>(stall_after_s * 1e9);
+}
 
 TelemetryPublisher::~TelemetryPublisher() { Stop(); }
 
 bool TelemetryPublisher::Start(std::string* error) {
   if (!lcm_.good()) {
     *error = "cannot open LCM on '" + url_ + "' for telemetry (check --lcm-url)";
+    return false;
+  }
+  start_ns_ = rt::MonotonicNs();
+  last_identity_ns_ = start_ns_;  // the first unasked one after a second, with the loop running
+  if (identity_enabled_ &&
+      lcm_.subscribe(identity_request_channel_, &TelemetryPublisher::OnIdentityRequest, this) == nullptr) {
+    *error = "cannot subscribe to " + identity_request_channel_;
     return false;
   }
   thread_ = std::thread(&TelemetryPublisher::Loop, this);
@@ -101,10 +132,60 @@ void TelemetryPublisher::Stop() {
 
 void TelemetryPublisher::Loop() {
   while (!stopping_.load()) {
-    queues_.publisher_bell.Wait(kIdleWaitS);
+    if (!identity_enabled_) {
+      queues_.publisher_bell.Wait(kIdleWaitS);
+      Drain();
+      continue;
+    }
+    // Rung by the control thread, a request on the LCM socket, or the identity falling due.
+    pollfd fds[2] = {{queues_.publisher_bell.fd(), POLLIN, 0}, {lcm_.getFileno(), POLLIN, 0}};
+    poll(fds, 2, IdentityWaitMs(rt::MonotonicNs()));
+    if ((fds[0].revents & POLLIN) != 0) queues_.publisher_bell.Clear();
+    if ((fds[1].revents & POLLIN) != 0) lcm_.handleTimeout(0);
     Drain();
+    MaybePublishIdentity(rt::MonotonicNs());
   }
   Drain();  // what the control thread queued last
+}
+
+void TelemetryPublisher::OnIdentityRequest(const lcm::ReceiveBuffer*, const std::string&) {
+  // Any message is a request (its content is ignored); the answer is rate-limited.
+  identity_requested_ = true;
+  identity_requests_.fetch_add(1, std::memory_order_relaxed);
+}
+
+int TelemetryPublisher::IdentityWaitMs(std::int64_t now_ns) const {
+  const std::int64_t due_ns = last_identity_ns_ + (identity_requested_ ? kIdentityMinGapNs : kIdentityPeriodNs);
+  const std::int64_t left_ms = (due_ns - now_ns + 999'999) / 1'000'000;
+  return static_cast<int>(std::clamp<std::int64_t>(left_ms, 0, kIdlePollMs));
+}
+
+void TelemetryPublisher::MaybePublishIdentity(std::int64_t now_ns) {
+  const std::int64_t since = now_ns - last_identity_ns_;
+  if (!(identity_requested_ ? since >= kIdentityMinGapNs : since >= kIdentityPeriodNs)) return;
+  identity_requested_ = false;
+  last_identity_ns_ = now_ns;
+  lcm_bridge::IdentityLive live;
+  live.uptime_us = (now_ns - start_ns_) / 1000;
+  if (have_sample_) {
+    live.cycles = last_sample_.status.cycle;
+    live.mode = last_sample_.status.mode;
+    live.faults = last_sample_.status.faults;
+    live.overruns = last_sample_.loop.overruns;
+    live.lateness_max_s = last_sample_.loop.lateness_max_s;
+    live.since_sample_s = 1e-9 * static_cast<double>(now_ns - last_sample_ns_);
+    live.running = now_ns - last_sample_ns_ <= stall_after_ns_;
+  }
+  const vsa_lcm::identity_t message = lcm_bridge::ToLcm(identity_, live, WallClockUs());
+  const int size = message.getEncodedSize();
+  identity_bytes_.resize(static_cast<std::size_t>(size));
+  if (message.encode(identity_bytes_.data(), 0, size) != size ||
+      lcm_publish(lcm_.getUnderlyingLCM(), identity_channel_.c_str(), identity_bytes_.data(),
+                  static_cast<unsigned>(size)) != 0) {
+    send_failures_.fetch_add(1, std::memory_order_relaxed);
+  } else {
+    identity_sent_.fetch_add(1, std::memory_order_relaxed);
+  }
 }
 
 void TelemetryPublisher::Drain() {
@@ -114,7 +195,7 @@ void TelemetryPublisher::Drain() {
   lcm_bridge::Event event;
   while (queues_.events.TryPop(&event)) {
     const int size = lcm_bridge::ToLcm(event).encode(buffer_.data(), 0, capacity);
-    if (size <= 0 || lcm_publish(lcm, lcm_bridge::kEventChannel, buffer_.data(), static_cast<unsigned>(size)) != 0) {
+    if (size <= 0 || lcm_publish(lcm, event_channel_.c_str(), buffer_.data(), static_cast<unsigned>(size)) != 0) {
       send_failures_.fetch_add(1, std::memory_order_relaxed);
     } else {
       events_sent_.fetch_add(1, std::memory_order_relaxed);
@@ -122,9 +203,14 @@ void TelemetryPublisher::Drain() {
   }
   lcm_bridge::TelemetrySample sample;
   while (queues_.telemetry.TryPop(&sample)) {
+    if (identity_enabled_) {  // the identity's live part: the newest sample
+      last_sample_ = sample;
+      last_sample_ns_ = rt::MonotonicNs();
+      have_sample_ = true;
+    }
     const int size = lcm_bridge::ToLcm(sample).encode(buffer_.data(), 0, capacity);
     if (size <= 0 ||
-        lcm_publish(lcm, lcm_bridge::kTelemetryChannel, buffer_.data(), static_cast<unsigned>(size)) != 0) {
+        lcm_publish(lcm, telemetry_channel_.c_str(), buffer_.data(), static_cast<unsigned>(size)) != 0) {
       send_failures_.fetch_add(1, std::memory_order_relaxed);
     } else {
       telemetry_sent_.fetch_add(1, std::memory_order_relaxed);

@@ -4,6 +4,7 @@
 // threads, then runs the fixed-rate loop until a limit or SIGINT/SIGTERM.
 #include <pthread.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include "vsa/app/command_auth.h"
 #include "vsa/app/control_loop.h"
 #include "vsa/app/hal_registry.h"
+#include "vsa/app/identity_source.h"
 #include "vsa/app/lcm_links.h"
 #include "vsa/app/realtime.h"
 #include "vsa/config_yaml/config_file.h"
@@ -103,6 +105,13 @@ int main(int argc, char** argv) {
   hal_args.can_config = options.can_config;
   std::unique_ptr<Hal> hal = app::MakeHal(options.hal, hal_args, &error);
   if (!hal) return Fail(error);
+  // What runs, for the identity message (vsa ctl identity): build, file hashes, table, HAL.
+  const std::string actuator = config.name.c_str();
+  lcm_bridge::IdentityInfo identity;
+  if (!app::MakeIdentityInfo({actuator, hal->Name(), options.config_path, options.can_config, table.table_hash},
+                             &identity, &error)) {
+    return Fail(error);
+  }
 
   const SpringTable spring(DefaultSpringTableData());
   Controller controller(config, spring);
@@ -125,8 +134,9 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(replay.commands.back().cycle), replay.unmatched, replay.undecodable);
   }
   gate.start_wall_us = app::WallClockUs();  // commands stamped before this start are refused
-  app::CommandReceiver receiver(url, *queues, gate);
-  app::TelemetryPublisher publisher(url, *queues);
+  app::CommandReceiver receiver(url, *queues, gate, actuator);
+  app::TelemetryPublisher publisher(url, *queues, actuator);
+  publisher.EnableIdentity(identity, std::max(0.5, 3.0 / telemetry_rate_hz));
 
   const sigset_t stop_signals = StopSignals();
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
@@ -150,7 +160,9 @@ int main(int argc, char** argv) {
   const int priority = options.rt_priority >= 0 ? options.rt_priority : (options.lockstep ? 0 : 80);
   const app::RealtimeSetup realtime = app::SetUpRealtime(priority, options.mlock);
 
-  std::fprintf(stderr, "vsa_firmware: hal %s%s, %g Hz, telemetry %g Hz, LCM %s, %s\n", hal->Name(),
+  std::fprintf(stderr, "vsa_firmware: %s%s%sversion %s, hal %s%s, %g Hz, telemetry %g Hz, LCM %s, %s\n",
+               actuator.empty() ? "" : "actuator ", actuator.c_str(), actuator.empty() ? "" : ", ",
+               identity.version.c_str(), hal->Name(),
                options.lockstep ? " (lockstep)" : "", config.control.rate_hz, telemetry_rate_hz, url.c_str(),
                app::Describe(realtime).c_str());
 

@@ -10,21 +10,25 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <lcm/lcm-cpp.hpp>
 
 #include "vsa/app/app_queues.h"
 #include "vsa/app/command_auth.h"
+#include "vsa/app/lcm/identity.h"
 #include "vsa/rt/doorbell.h"
 
 namespace vsa::app {
 
-/// Receives actuator commands on VSA_COMMAND, puts each through the CommandGate (decoding; with
+/// Receives actuator commands on [NAME/]VSA_COMMAND, puts each through the CommandGate (decoding; with
 /// a key: tag, freshness, sequence) and queues those that pass for the control thread; refusals
 /// are counted in AppQueues::link_refused and noted for events.
 class CommandReceiver {
  public:
-  CommandReceiver(const std::string& lcm_url, AppQueues& queues, const CommandGateOptions& gate = {});
+  /// `actuator`: the config's name; its channel is ChannelName(actuator, "VSA_COMMAND").
+  CommandReceiver(const std::string& lcm_url, AppQueues& queues, const CommandGateOptions& gate = {},
+                  const std::string& actuator = "");
   ~CommandReceiver();
   CommandReceiver(const CommandReceiver&) = delete;
   CommandReceiver& operator=(const CommandReceiver&) = delete;
@@ -40,6 +44,7 @@ class CommandReceiver {
 
   lcm::LCM lcm_;
   std::string url_;
+  std::string channel_;
   AppQueues& queues_;
   CommandGate gate_;  // the receiver thread's alone
   lcm::Subscription* subscription_ = nullptr;
@@ -50,18 +55,26 @@ class CommandReceiver {
   std::atomic<std::uint64_t> undecodable_{0};
 };
 
-/// Translates, encodes and publishes the control thread's telemetry samples (VSA_TELEMETRY) and
-/// events (VSA_EVENTS).
+/// Translates, encodes and publishes the control thread's telemetry samples ([NAME/]VSA_TELEMETRY)
+/// and events ([NAME/]VSA_EVENTS); with EnableIdentity, also the identity ([NAME/]VSA_IDENTITY)
+/// about once a second and within ~100 ms of any message on [NAME/]VSA_IDENTITY_REQUEST (at most
+/// 10 a second), its live part from the last telemetry sample: the control thread does nothing
+/// for it.
 class TelemetryPublisher {
  public:
-  TelemetryPublisher(const std::string& lcm_url, AppQueues& queues);
+  TelemetryPublisher(const std::string& lcm_url, AppQueues& queues, const std::string& actuator = "");
   ~TelemetryPublisher();
   TelemetryPublisher(const TelemetryPublisher&) = delete;
   TelemetryPublisher& operator=(const TelemetryPublisher&) = delete;
 
+  /// Before Start: publish `info` with the loop's state; the loop counts as stalled when no
+  /// sample came for `stall_after_s`.
+  void EnableIdentity(const lcm_bridge::IdentityInfo& info, double stall_after_s);
   bool Start(std::string* error);
   /// Publishes what is still queued, then stops.
   void Stop();
+  std::uint64_t identity_sent() const { return identity_sent_.load(std::memory_order_relaxed); }
+  std::uint64_t identity_requests() const { return identity_requests_.load(std::memory_order_relaxed); }
   std::uint64_t telemetry_sent() const { return telemetry_sent_.load(std::memory_order_relaxed); }
   std::uint64_t events_sent() const { return events_sent_.load(std::memory_order_relaxed); }
   /// Messages LCM refused to send (or that did not encode).
@@ -70,10 +83,30 @@ class TelemetryPublisher {
  private:
   void Loop();
   void Drain();
+  void OnIdentityRequest(const lcm::ReceiveBuffer* buffer, const std::string& channel);
+  int IdentityWaitMs(std::int64_t now_ns) const;
+  void MaybePublishIdentity(std::int64_t now_ns);
 
   lcm::LCM lcm_;
   std::string url_;
+  std::string telemetry_channel_;
+  std::string event_channel_;
+  std::string identity_channel_;
+  std::string identity_request_channel_;
   AppQueues& queues_;
+  // Identity (the publisher thread's own once started).
+  bool identity_enabled_ = false;
+  lcm_bridge::IdentityInfo identity_;
+  std::int64_t stall_after_ns_ = 0;
+  std::int64_t start_ns_ = 0;
+  std::int64_t last_identity_ns_ = 0;
+  bool identity_requested_ = false;
+  bool have_sample_ = false;
+  std::int64_t last_sample_ns_ = 0;
+  lcm_bridge::TelemetrySample last_sample_;
+  std::vector<std::uint8_t> identity_bytes_;
+  std::atomic<std::uint64_t> identity_sent_{0};
+  std::atomic<std::uint64_t> identity_requests_{0};
   std::atomic<bool> stopping_{false};
   std::thread thread_;
   std::array<std::uint8_t, 2048> buffer_{};
