@@ -60,6 +60,34 @@ def test_ctl_status_decodes_the_telemetry(running):
     assert as_json["faults"] == 0 and as_json["k_Nm_per_rad"] > 0
 
 
+def test_ctl_identity_names_what_runs(running):
+    done = ctl(running, "identity", "--json")
+    assert done.returncode == 0, done.stderr
+    i = json.loads(done.stdout)
+    assert i["actuator"] == "" and i["hal"] == "sim" and i["healthy"] is True and i["health"] == "ok"
+    assert len(i["git_commit"]) == 40 or i["git_commit"] == "unknown"
+    assert len(i["config_hash"]) == 64 and i["can_config_hash"] == ""
+    assert i["spring_table_hash"].startswith("0x") and len(i["spring_table_hash"]) == 18
+    assert i["cycles"] > 0 and i["uptime_us"] > 0
+    shown = ctl(running, "status")
+    assert shown.returncode == 0, shown.stderr
+    for label in ("version", "spring table hash", "config sha256", "uptime", "health"):
+        assert label in shown.stdout
+    assert i["version"] in shown.stdout
+
+
+def test_ctl_identity_of_an_absent_actuator_names_the_channel(running):
+    done = ctl(running, "identity", "--actuator", "nobody")
+    assert done.returncode == 1
+    assert "no identity on nobody/VSA_IDENTITY" in done.stderr and "actuator nobody" in done.stderr
+
+
+def test_ctl_refuses_a_bad_actuator_name():
+    done = run_tool("ctl", "status", "--actuator", "Knee/1")
+    assert done.returncode == 2
+    assert "must be 1..32 characters of a-z, 0-9, '_' and '-', starting with a letter" in done.stderr
+
+
 def test_ctl_commands_are_answered_and_sequences_increase(running):
     first = ctl(running, "position", "0.2", "--stiffness", "100")
     assert first.returncode == 0 and "accepted" in first.stdout, first.stdout + first.stderr

@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """Command line of the actuator: commands over LCM, one-shot status and a live view.
 
-    host_tools/vsa ctl status [--json]          one telemetry sample, decoded
+    host_tools/vsa ctl status [--json]          one telemetry sample and the identity, decoded
+    host_tools/vsa ctl identity [--json]        what runs: version, commit, target, hashes, HAL, health
     host_tools/vsa ctl watch                    live terminal view (Ctrl-C ends it)
     host_tools/vsa ctl position EQ_RAD [--stiffness K]
     host_tools/vsa ctl equilibrium EQ_RAD       keeps the stiffness commanded now
@@ -17,7 +18,8 @@ in the message). Each command waits for the firmware's answer on VSA_EVENTS and 
 so they increase across separate invocations. --for S repeats the command for S seconds of the
 firmware's time (it holds after control.command_watchdog_s of silence). --key FILE (or
 $VSA_COMMAND_KEY) signs every command for a firmware run with --command-key; a command its
-receiver refuses (unsigned, bad tag, replayed, expired) is reported as such. Exit status: 0
+receiver refuses (unsigned, bad tag, replayed, expired) is reported as such. --actuator NAME talks
+to the actuator whose config says `name: NAME` (its channels NAME/VSA_...). Exit status: 0
 accepted, 1 refused or no answer, 2 bad arguments (a bad key file among them).
 """
 from __future__ import annotations
@@ -36,6 +38,7 @@ from .paths import DEFAULT_CONFIG
 from .session import SequenceCounter
 
 ANSWER_TIMEOUT_S = 3.0
+IDENTITY_TIMEOUT_S = 2.0  # the firmware answers a request within ~0.1 s, and sends one every second anyway
 
 
 class CtlError(RuntimeError):
@@ -45,24 +48,53 @@ class CtlError(RuntimeError):
 class Link:
     """LCM to a running firmware: the latest telemetry, commands with their answers."""
 
-    def __init__(self, url: str, private: bool, key: bytes | None = None):
+    def __init__(self, url: str, private: bool, key: bytes | None = None, actuator: str = ""):
         from .session import open_lcm
 
         self.url = url
         self.key = key  # signs every command (vsa_host.signing); None: unsigned
+        self.actuator = actuator
+        self.channels = {base: lcm_util.channel(base, actuator) for base in lcm_util.CHANNELS}
         self.lc = open_lcm(url, private)
         self.latest = None
+        self.identity = None
         self.answers: dict[int, object] = {}
         types = lcm_util.types()
         self._tel = types.telemetry_t
         self._event = types.event_t
-        sub = self.lc.subscribe(lcm_util.TELEMETRY, self._on_telemetry)
+        self._identity = types.identity_t
+        sub = self.lc.subscribe(self.channels[lcm_util.TELEMETRY], self._on_telemetry)
         sub.set_queue_capacity(4)  # only the newest matters here
-        self.lc.subscribe(lcm_util.EVENTS, self._on_event)
+        self.lc.subscribe(self.channels[lcm_util.EVENTS], self._on_event)
+        self.lc.subscribe(self.channels[lcm_util.IDENTITY], self._on_identity)
         self.sequence = SequenceCounter()
+
+    def _where(self) -> str:
+        return f"on {self.url}" + (f" (actuator {self.actuator})" if self.actuator else " (unnamed actuator)")
 
     def _on_telemetry(self, channel, data):
         self.latest = self._tel.decode(data)
+
+    def _on_identity(self, channel, data):
+        self.identity = self._identity.decode(data)
+
+    def request_identity(self, timeout_s: float = IDENTITY_TIMEOUT_S):
+        """Asks for the identity and waits (bounded) for the answer."""
+        request = lcm_util.types().identity_request_t()
+        request.utime = int(time.time() * 1e6)
+        self.identity = None
+        self.lc.publish(self.channels[lcm_util.IDENTITY_REQUEST], request.encode())
+        deadline = time.monotonic() + timeout_s
+        while self.identity is None:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                hint = ("" if self.actuator else
+                        "; a named actuator answers on NAME/VSA_IDENTITY: give --actuator NAME")
+                raise CtlError(f"no identity on {self.channels[lcm_util.IDENTITY]} within {timeout_s:g} s "
+                               f"{self._where()} (asked on {self.channels[lcm_util.IDENTITY_REQUEST]}): is "
+                               f"vsa_firmware running, with this actuator name?{hint}")
+            self.lc.handle_timeout(int(min(left, 0.1) * 1000) + 1)
+        return self.identity
 
     def _on_event(self, channel, data):
         ev = self._event.decode(data)
@@ -76,14 +108,15 @@ class Link:
         while self.latest is None:
             left = deadline - time.monotonic()
             if left <= 0:
-                raise CtlError(f"no telemetry on {lcm_util.TELEMETRY} within {timeout_s:g} s on {self.url}: is "
-                               "vsa_firmware running? (host_tools/vsa demo --keep-running starts one)")
+                raise CtlError(f"no telemetry on {self.channels[lcm_util.TELEMETRY]} within {timeout_s:g} s "
+                               f"{self._where()}: is vsa_firmware running? (host_tools/vsa demo --keep-running "
+                               "starts one; a named actuator needs --actuator NAME)")
             self.lc.handle_timeout(int(min(left, 0.1) * 1000) + 1)
         return self.latest
 
     def send(self, mode: int, **fields) -> int:
         seq = self.sequence.next()
-        self.lc.publish(lcm_util.COMMAND, lcm_util.command(seq, mode, key=self.key, **fields).encode())
+        self.lc.publish(self.channels[lcm_util.COMMAND], lcm_util.command(seq, mode, key=self.key, **fields).encode())
         return seq
 
     def answer(self, seq: int, timeout_s: float = ANSWER_TIMEOUT_S):
@@ -91,8 +124,8 @@ class Link:
         while seq not in self.answers:
             left = deadline - time.monotonic()
             if left <= 0:
-                raise CtlError(f"no answer to command {seq} on {lcm_util.EVENTS} within {timeout_s:g} s on "
-                               f"{self.url}: is vsa_firmware running?")
+                raise CtlError(f"no answer to command {seq} on {self.channels[lcm_util.EVENTS]} within "
+                               f"{timeout_s:g} s {self._where()}: is vsa_firmware running?")
             self.lc.handle_timeout(int(min(left, 0.1) * 1000) + 1)
         return self.answers[seq]
 
@@ -234,15 +267,42 @@ def status_rows(t) -> list[tuple[str, str]]:
     ]
 
 
-def status_table(t, title: str):
+def identity_fields(i) -> dict:
+    """The identity message as a plain dict (every field, for --json)."""
+    return {name: getattr(i, name) for name in i.__slots__}
+
+
+def identity_rows(i) -> list[tuple[str, str]]:
+    """The identity decoded for people: (label, value) rows."""
+    return [
+        ("actuator", i.actuator or "(unnamed: unprefixed channels)"),
+        ("version", f"{i.version}   commit {i.git_commit}"),
+        ("build", f"{i.build_type}   target {i.target}   HAL {i.hal}"),
+        ("spring table hash", i.spring_table_hash),
+        ("config sha256", i.config_hash),
+        ("CAN config sha256", i.can_config_hash or "(none)"),
+        ("uptime", f"{i.uptime_us * 1e-6:.1f} s   {i.cycles} cycles   mode {telemetry.mode_name(i.mode)}"),
+        ("loop", f"overruns {i.overruns}   worst lateness {i.lateness_max_ms:.3f} ms"),
+        ("health", ("healthy: " if i.healthy else "UNHEALTHY: ") + i.health),
+    ]
+
+
+def status_table(t, title: str, identity=None):
     from rich.table import Table
 
     table = Table(title=title, show_header=False, expand=False, title_justify="left")
     table.add_column(style="bold cyan", no_wrap=True)
     table.add_column()
-    for label, value in status_rows(t):
-        style = "bold red" if label == "faults (latched)" and value != "none" else None
-        table.add_row(label, value, style=style)
+    if t is not None:
+        for label, value in status_rows(t):
+            style = "bold red" if label == "faults (latched)" and value != "none" else None
+            table.add_row(label, value, style=style)
+    if identity is not None:
+        if t is not None:
+            table.add_section()
+        for label, value in identity_rows(identity):
+            style = "bold red" if label == "health" and not identity.healthy else None
+            table.add_row(label, value, style=style)
     return table
 
 
@@ -295,6 +355,16 @@ def _common(ap: argparse.ArgumentParser, default) -> None:
     ap.add_argument("--lcm-url", default=d(None), help=f"LCM URL (default: the session's, else {lcm_util.DEFAULT_URL})")
     ap.add_argument("--key", type=Path, metavar="FILE", default=d(None),
                     help=f"command key file: sign every command (default: ${signing.KEY_ENV}, else unsigned)")
+    ap.add_argument("--actuator", type=actuator_name, metavar="NAME", default=d(""),
+                    help="the actuator whose config has `name: NAME` (its channels NAME/VSA_...; default: unnamed)")
+
+
+def actuator_name(text: str) -> str:
+    """argparse type of --actuator: the config's name rule."""
+    try:
+        return lcm_util.check_actuator_name(text)
+    except lcm_util.LcmUtilError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def parser() -> argparse.ArgumentParser:
@@ -306,8 +376,10 @@ def parser() -> argparse.ArgumentParser:
     _common(common, argparse.SUPPRESS)
     sub = ap.add_subparsers(dest="what", required=True, metavar="COMMAND",
                             parser_class=lambda **kw: argparse.ArgumentParser(parents=[common], **kw))
-    sub.add_parser("status", help="one telemetry sample, decoded").add_argument("--json", action="store_true",
-                                                                                 help="every field, as JSON")
+    sub.add_parser("status", help="one telemetry sample and the identity, decoded").add_argument(
+        "--json", action="store_true", help="every field, as JSON")
+    sub.add_parser("identity", help="what runs: version, commit, target, hashes, HAL, uptime, health").add_argument(
+        "--json", action="store_true", help="every field, as JSON")
     w = sub.add_parser("watch", help="live view")
     w.add_argument("--refresh-hz", type=_finite("--refresh-hz"), default=10.0)
     p = sub.add_parser("position", help="position mode: equilibrium [rad] and stiffness")
@@ -338,7 +410,7 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"--refresh-hz {args.refresh_hz}: must be > 0")
     if args.repeat_s < 0:
         ap.error(f"--for {args.repeat_s}: must be >= 0 seconds")
-    sending = args.what not in ("status", "watch")
+    sending = args.what not in ("status", "watch", "identity")
     try:
         lim = load(args.config)
         if sending:
@@ -349,17 +421,32 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         url, private = attach.reach("vsa_host.ctl", argv, args, "vsa ctl")
-        link = Link(url, private, key)
+        link = Link(url, private, key, args.actuator)
         if args.what == "watch":
             return watch(link, args.refresh_hz)
-        if args.what == "status":
-            t = link.wait_telemetry()
+        title = url + (f" — actuator {args.actuator}" if args.actuator else "")
+        if args.what == "identity":
+            i = link.request_identity()
             if args.json:
-                print(json.dumps(dict(telemetry.fields(t)), indent=1))
+                print(json.dumps(identity_fields(i), indent=1))
             else:
                 from rich.console import Console
 
-                Console().print(status_table(t, f"vsa ctl status — {url}"))
+                Console().print(status_table(None, f"vsa ctl identity — {title}", i))
+            return 0
+        if args.what == "status":
+            t = link.wait_telemetry()
+            try:
+                i = link.request_identity()
+            except CtlError as e:  # a firmware without identity still has a status
+                i = None
+                print(f"vsa ctl: warning: {e}", file=sys.stderr)
+            if args.json:
+                print(json.dumps(dict(telemetry.fields(t), identity=identity_fields(i) if i else None), indent=1))
+            else:
+                from rich.console import Console
+
+                Console().print(status_table(t, f"vsa ctl status — {title}", i))
             return 0
         status = link.wait_telemetry() if needs_status(args) else None
         try:

@@ -14,6 +14,7 @@ module finds them from VSA_BUILD (see vsa_host.paths), so `host_tools/vsa build`
 from __future__ import annotations
 
 import importlib
+import re
 import sys
 import time
 from collections.abc import Callable
@@ -23,13 +24,16 @@ from . import netns
 from .paths import BUILD
 
 # The same names as firmware/app/lcm/include/vsa/app/lcm/channels.h (operator link) and
-# hal/sim/include/vsa/hal/sim/plant_wire.h (plant link).
+# hal/sim/include/vsa/hal/sim/plant_wire.h (plant link): an unnamed actuator's channels. A named
+# one's are channel(BASE, name), "knee/VSA_TELEMETRY" (vsa/lcmtypes/channel_name.h, the same rule).
 MOTOR_COMMAND = "VSA_MOTOR_COMMAND"
 PLANT_FEEDBACK = "VSA_PLANT_FEEDBACK"
 PLANT_STATE = "VSA_PLANT_STATE"
 COMMAND = "VSA_COMMAND"
 TELEMETRY = "VSA_TELEMETRY"
 EVENTS = "VSA_EVENTS"
+IDENTITY = "VSA_IDENTITY"
+IDENTITY_REQUEST = "VSA_IDENTITY_REQUEST"
 DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=2097152"  # as vsa/lcmtypes/default_url.h
 
 # Channel -> message type name in vsa_lcm.
@@ -40,11 +44,50 @@ CHANNEL_TYPES = {
     COMMAND: "actuator_command_t",
     TELEMETRY: "telemetry_t",
     EVENTS: "event_t",
+    IDENTITY: "identity_t",
+    IDENTITY_REQUEST: "identity_request_t",
 }
+# Every channel of one firmware instance (operator link, identity and sim plant link).
+CHANNELS = tuple(CHANNEL_TYPES)
+
+# The actuator config's `name:` rule (firmware/config: CheckActuatorName).
+ACTUATOR_NAME_RULE = "1..32 characters of a-z, 0-9, '_' and '-', starting with a letter"
+_ACTUATOR_NAME = re.compile(r"[a-z][a-z0-9_-]{0,31}")
 
 
 class LcmUtilError(RuntimeError):
     """The generated types are missing, or an LCM URL was refused; the message says what to do."""
+
+
+def check_actuator_name(name: str) -> str:
+    """`name` if it is a valid actuator name ('' is: unnamed), else LcmUtilError naming the rule."""
+    if name == "" or _ACTUATOR_NAME.fullmatch(name):
+        return name
+    raise LcmUtilError(f"actuator name {name!r}: must be {ACTUATOR_NAME_RULE} (as the config's name:)")
+
+
+def channel(base: str, actuator: str = "") -> str:
+    """The channel `base` (e.g. TELEMETRY) of the actuator called `actuator`: 'knee/VSA_TELEMETRY',
+    or `base` itself for an unnamed actuator. The one rule of the host tools (the firmware's:
+    vsa::ChannelName)."""
+    return f"{check_actuator_name(actuator)}/{base}" if actuator else base
+
+
+def split_channel(name: str) -> tuple[str, str]:
+    """(actuator, base) of a channel name: ('knee', 'VSA_TELEMETRY'), ('', 'VSA_TELEMETRY')."""
+    actuator, sep, base = name.rpartition("/")
+    return (actuator, base) if sep else ("", name)
+
+
+def channel_type(name: str) -> str:
+    """The vsa_lcm type name of a (possibly prefixed) channel; KeyError for an unknown channel."""
+    return CHANNEL_TYPES[split_channel(name)[1]]
+
+
+def actuator_channels_regex(actuator: str = "") -> str:
+    """A channel regex (lcm-logger --channel, lcm-spy) matching exactly the actuator's channels."""
+    prefix = re.escape(check_actuator_name(actuator) + "/") if actuator else ""
+    return prefix + "(" + "|".join(re.escape(c) for c in CHANNELS) + ")"
 
 
 def types_dir():
@@ -149,7 +192,7 @@ class Recorder:
     def __init__(self, lc, channels: list[str], queue_capacity: int = 100000):
         self.lc = lc
         mod = types()
-        self.messages: dict[str, Decoded] = {c: Decoded(getattr(mod, CHANNEL_TYPES[c]).decode) for c in channels}
+        self.messages: dict[str, Decoded] = {c: Decoded(getattr(mod, channel_type(c)).decode) for c in channels}
         self._subs = []
         for c in channels:
             sub = lc.subscribe(c, self._on_message)

@@ -3,6 +3,7 @@
 #   lcm_loop_test        in one process over memq:// (the real loop, HAL, plant server and controller)
 #   lcm_<scenario>       vsa_firmware and vsa_sim_plant as processes over udpm, each scenario in a
 #                        private network namespace of its own (lcm_scenarios.py)
+#   lcm_identity_<s>     the identity message, two named actuators on one network (lcm_identity.py)
 vsa_add_gtest(lcm_loop_test SOURCES lcm_loop_test.cpp ../hal/sim/alloc_counter.cpp
               LIBS vsa::app vsa::hal_sim vsa::plant_server vsa::plant_config vsa::config_yaml vsa::spring_table_data
               LABEL integration)
@@ -21,6 +22,17 @@ if(Python3_Interpreter_FOUND)
       SKIP_RETURN_CODE 77
       ENVIRONMENT
         "VSA_ROOT=${PROJECT_SOURCE_DIR};VSA_BUILD=${PROJECT_BINARY_DIR};PYTHONPATH=${PROJECT_SOURCE_DIR}/host_tools")
+  endforeach()
+  # The identity message and two named actuators on one LCM network (lcm_identity.py).
+  foreach(scenario identity two_named)
+    add_test(NAME lcm_identity_${scenario}
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/lcm_identity.py --scenario ${scenario})
+    set_tests_properties(lcm_identity_${scenario} PROPERTIES
+      LABELS integration
+      TIMEOUT 120
+      SKIP_RETURN_CODE 77
+      ENVIRONMENT
+        "VSA_ROOT=${PROJECT_SOURCE_DIR};VSA_BUILD=${PROJECT_BINARY_DIR};PYTHONPATH=${PROJECT_SOURCE_DIR}/host_tools:${CMAKE_CURRENT_SOURCE_DIR}")
   endforeach()
 endif()
 

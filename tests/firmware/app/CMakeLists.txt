@@ -5,3 +5,4 @@ vsa_add_gtest(app_control_loop_refusals_test SOURCES control_loop_refusals_test.
               LIBS vsa::app vsa::config_yaml vsa::spring_table_data)
 target_include_directories(app_control_loop_refusals_test PRIVATE ../../hal/sim)
 vsa_add_gtest(app_lcm_links_test SOURCES lcm_links_test.cpp LIBS vsa::app)
+vsa_add_gtest(app_identity_source_test SOURCES identity_source_test.cpp LIBS vsa::app)
