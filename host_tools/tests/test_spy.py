@@ -27,9 +27,9 @@ def test_lcm_spy_decodes_our_types_under_xvfb(tmp_path):
     shot = tmp_path / "lcm-spy.png"
     done = run_tool("spy", "--selftest", "--screenshot", str(shot), timeout=180)
     assert done.returncode == 0, done.stdout + done.stderr
-    for name in ("telemetry_t", "actuator_command_t", "event_t", "plant_state_t"):
+    for name in ("telemetry_t", "actuator_command_t", "event_t", "plant_state_t", "identity_t", "identity_request_t"):
         assert f"{name}: lcm-spy decodes it as vsa_lcm.{name}" in done.stdout
-    assert "Found 7 LCM types" in done.stdout
+    assert "Found 9 LCM types" in done.stdout
     w, h = png_size(shot)
     assert (w, h) == (1440, 900) and shot.stat().st_size > 20_000
 

@@ -64,12 +64,23 @@ def _alive(pid: int) -> bool:
     return stat.rsplit(")", 1)[-1].split()[0] != "Z"
 
 
-def add_arguments(ap: argparse.ArgumentParser) -> None:
+def actuator_name(text: str) -> str:
+    """argparse type of --actuator: the actuator config's name rule."""
+    try:
+        return lcm_util.check_actuator_name(text)
+    except lcm_util.LcmUtilError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
+def add_arguments(ap: argparse.ArgumentParser, actuator: bool = False) -> None:
     ap.add_argument("--netns", type=int, metavar="PID", help="join the network namespace of this process "
                     "(printed by vsa demo --keep-running)")
     ap.add_argument("--no-netns", action="store_true", help="use the current network namespace as it is "
                     "(a user's machine: LCM's default URL)")
     ap.add_argument("--lcm-url", default=None, help=f"LCM URL (default: the session's, else {lcm_util.DEFAULT_URL})")
+    if actuator:
+        ap.add_argument("--actuator", type=actuator_name, default="", metavar="NAME",
+                        help="the actuator whose config has `name: NAME` (its channels NAME/VSA_...)")
 
 
 def _strip_netns(argv: list[str]) -> list[str]:

@@ -355,16 +355,9 @@ def _common(ap: argparse.ArgumentParser, default) -> None:
     ap.add_argument("--lcm-url", default=d(None), help=f"LCM URL (default: the session's, else {lcm_util.DEFAULT_URL})")
     ap.add_argument("--key", type=Path, metavar="FILE", default=d(None),
                     help=f"command key file: sign every command (default: ${signing.KEY_ENV}, else unsigned)")
-    ap.add_argument("--actuator", type=actuator_name, metavar="NAME", default=d(""),
+    ap.add_argument("--actuator", type=attach.actuator_name, metavar="NAME", default=d(""),
                     help="the actuator whose config has `name: NAME` (its channels NAME/VSA_...; default: unnamed)")
 
-
-def actuator_name(text: str) -> str:
-    """argparse type of --actuator: the config's name rule."""
-    try:
-        return lcm_util.check_actuator_name(text)
-    except lcm_util.LcmUtilError as e:
-        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def parser() -> argparse.ArgumentParser:

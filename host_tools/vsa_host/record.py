@@ -1,12 +1,14 @@
 # SPDX-License-Identifier: Apache-2.0
 """Record the LCM bus to a log file (lcm-logger underneath).
 
-    python -m vsa_host.record [--out FILE] [--duration S] [--channels REGEX]   (host_tools/vsa record)
+    python -m vsa_host.record [--out FILE] [--duration S] [--channels REGEX | --actuator NAME]
+                                                                          (host_tools/vsa record)
 
 Runs the lcm wheel's real lcm-logger binary (the venv's bin/lcm-logger is a Python wrapper that
 would not pass a signal on), in its own process group, until Ctrl-C or --duration seconds of wall
 time; then stops it by its PID with SIGINT and prints what the log holds per channel. Joins the
-running session's network namespace like vsa ctl (--netns PID, --no-netns).
+running session's network namespace like vsa ctl (--netns PID, --no-netns). --actuator NAME
+records exactly that actuator's channels (NAME/VSA_..., lcm_util.actuator_channels_regex).
 """
 from __future__ import annotations
 
@@ -97,9 +99,17 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="vsa record", description="Record the LCM bus to a log (lcm-logger).")
     ap.add_argument("--out", type=Path, help="the log file (default: out/logs/vsa-DATE-TIME.lcmlog)")
     ap.add_argument("--duration", type=float, help="stop after this many seconds of wall time (default: Ctrl-C)")
-    ap.add_argument("--channels", default=".*", help="channel regex (default: all)")
-    attach.add_arguments(ap)
+    ap.add_argument("--channels", default=None, help="channel regex (default: all)")
+    attach.add_arguments(ap, actuator=True)
     args = ap.parse_args(argv)
+    if args.actuator and args.channels is not None:
+        ap.error("--channels and --actuator exclude each other (--actuator NAME records NAME's channels)")
+    if args.actuator:
+        from . import lcm_util
+
+        args.channels = lcm_util.actuator_channels_regex(args.actuator)
+    elif args.channels is None:
+        args.channels = ".*"
     if args.duration is not None and not args.duration > 0:
         ap.error(f"--duration {args.duration}: must be > 0 seconds")
     try:

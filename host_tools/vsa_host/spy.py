@@ -1,14 +1,16 @@
 # SPDX-License-Identifier: Apache-2.0
 """lcm-spy with our message types, so every channel decodes field by field.
 
-    python -m vsa_host.spy [--netns PID | --no-netns] [--lcm-url URL]      (host_tools/vsa spy)
+    python -m vsa_host.spy [--netns PID | --no-netns] [--lcm-url URL] [--actuator NAME]   (host_tools/vsa spy)
     python -m vsa_host.spy --selftest [--screenshot FILE]                  headless check (Xvfb)
 
 Starts the lcm wheel's lcm-spy with the jar CMake builds from our .lcm files
 (<build>/lcmtypes/java/vsa_lcm.jar) on CLASSPATH; lcm-spy finds types there by fingerprint. Joins
 the running session's network namespace like vsa ctl. --selftest proves it without a session or a
 screen: in a private namespace it asks lcm-spy's own type database for our fingerprints, then runs
-Xvfb, a telemetry_t publisher and lcm-spy, and takes a screenshot of the window.
+Xvfb, a telemetry_t and an identity_t publisher and lcm-spy, and takes a screenshot of the window.
+lcm-spy itself shows every channel it hears (it has no channel filter): --actuator NAME names the
+actuator in its title and prints that actuator's channels (NAME/VSA_...), which sort together.
 """
 from __future__ import annotations
 
@@ -67,7 +69,7 @@ def lcm_jar() -> Path:
     return jar
 
 
-def spy_command(url: str, env: dict | None = None) -> tuple[list[str], dict]:
+def spy_command(url: str, env: dict | None = None, actuator: str = "") -> tuple[list[str], dict]:
     """lcm-spy's argv and environment (our jar on CLASSPATH)."""
     spy = lcm_bin_dir() / "lcm-spy"
     if not spy.exists():
@@ -76,7 +78,7 @@ def spy_command(url: str, env: dict | None = None) -> tuple[list[str], dict]:
         raise SpyError("java is not installed (host_tools/setup/apt-packages.txt: openjdk-17-jdk-headless)")
     env = dict(os.environ if env is None else env)
     env["CLASSPATH"] = os.pathsep.join(p for p in (str(types_jar()), env.get("CLASSPATH", "")) if p)
-    return [str(spy), f"--lcm-url={url}", "--title", "vsa"], env
+    return [str(spy), f"--lcm-url={url}", "--title", f"vsa — actuator {actuator}" if actuator else "vsa"], env
 
 
 def fingerprint_hex(cls) -> str:
@@ -166,6 +168,8 @@ def selftest(screenshot: Path, seconds: float) -> int:
         spy_proc = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         telemetry_t = lcm_util.types().telemetry_t
         msg = telemetry_t()
+        identity = lcm_util.types().identity_t()
+        identity.version, identity.hal, identity.health, identity.healthy = "selftest", "sim", "ok", True
         deadline = time.monotonic() + 60.0
         started = None
         clicked = moved = False
@@ -175,6 +179,9 @@ def selftest(screenshot: Path, seconds: float) -> int:
             msg.utime, msg.cycle, msg.mode = i * 20000, i * 20, lcm_util.types().actuator_command_t.MODE_POSITION
             msg.k_Nm_per_rad, msg.x_r_m = 100.0 + i % 50, 0.03
             lc.publish(lcm_util.TELEMETRY, msg.encode())
+            if i % 10 == 1:  # about 5 Hz: the identity's channel is listed below the telemetry's
+                identity.utime, identity.cycles = msg.utime, msg.cycle
+                lc.publish(lcm_util.IDENTITY, identity.encode())
             lc.handle_timeout(20)  # paces the publisher at about 50 Hz without a sleep
             text = Path(log.name).read_text(errors="replace")
             if started is None and "LCM types" in text:
@@ -218,7 +225,7 @@ def main(argv: list[str] | None = None) -> int:
 
     argv = list(sys.argv[1:] if argv is None else argv)
     ap = argparse.ArgumentParser(prog="vsa spy", description="lcm-spy with the vsa_lcm types on CLASSPATH.")
-    attach.add_arguments(ap)
+    attach.add_arguments(ap, actuator=True)
     ap.add_argument("--selftest", action="store_true", help="headless check in a private namespace: lcm-spy knows "
                     "our types, and shows a telemetry_t channel under Xvfb")
     ap.add_argument("--screenshot", type=Path, default=Path("out/spy/lcm-spy.png"), help="--selftest: where the "
@@ -231,7 +238,7 @@ def main(argv: list[str] | None = None) -> int:
                 netns.ensure_private(["-m", "vsa_host.spy", *argv])
             return selftest(args.screenshot.resolve(), args.seconds)
         url, _ = attach.reach("vsa_host.spy", argv, args, "vsa spy")
-        cmd, env = spy_command(url)
+        cmd, env = spy_command(url, actuator=args.actuator)
         if not env.get("DISPLAY"):
             raise SpyError("lcm-spy is a window and DISPLAY is not set: use a desktop session or ssh -X; "
                            "headless, `host_tools/vsa spy --selftest` checks it under Xvfb")
@@ -239,6 +246,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"vsa spy: error: {e}", file=sys.stderr)
         return 2
     print(f"vsa spy: lcm-spy on {url} with {env['CLASSPATH']}", file=sys.stderr)
+    if args.actuator:
+        print(f"vsa spy: actuator {args.actuator}'s channels: "
+              + ", ".join(lcm_util.channel(c, args.actuator) for c in lcm_util.CHANNELS), file=sys.stderr)
     os.execve(cmd[0], cmd, env)
     return 0  # not reached
 

@@ -99,7 +99,7 @@ def _leaf(name: str, value) -> list[tuple[str, object]]:
 
 
 def columns(messages: Sequence, t0_us: int | None = None) -> Columns:
-    """Messages of one type as arrays, one per field (booleans as 0/1), plus t_s: seconds from
+    """Messages of one type as arrays, one per field (booleans as 0/1, strings as text), plus t_s: seconds from
     t0_us (default: the first message's utime)."""
     if not messages:
         return {"t_s": np.zeros(0)}
@@ -107,7 +107,9 @@ def columns(messages: Sequence, t0_us: int | None = None) -> Columns:
     names = [n for n, _ in rows[0]]
     cols: Columns = {}
     for j, name in enumerate(names):
-        cols[name] = np.array([float(r[j][1]) for r in rows])
+        values = [r[j][1] for r in rows]
+        # Text (identity_t's version, hashes, ...) stays text; everything else is a number.
+        cols[name] = np.array(values, dtype=object) if isinstance(values[0], str) else np.array([float(v) for v in values])
     if "utime" in cols:
         start = cols["utime"][0] if t0_us is None else float(t0_us)
         cols["t_s"] = (cols["utime"] - start) * 1e-6
