@@ -64,16 +64,18 @@ class LcmLink:
 
     clock (a vsa_host.timebase clock) gives the firmware time heartbeats are paced in;
     pump_batch bounds the messages handled per pump after the first (None: all that are queued);
-    key signs every command (vsa_host.signing; None: unsigned)."""
+    key signs every command (vsa_host.signing; None: unsigned). actuator: the config's name; the
+    channels given (and messages() asked for) are the base names, the link prefixes them."""
 
     def __init__(self, lc, channels: list[str], clock, heartbeat_s: float, pump_batch: int | None = PUMP_BATCH,
-                 key: bytes | None = None):
+                 key: bytes | None = None, actuator: str = ""):
         self.lc = lc
+        self.actuator = actuator
         self.key = key  # the command key: every command is signed with it (None: unsigned)
         self.clock = clock
         self.heartbeat_s = heartbeat_s
         self.pump_batch = pump_batch
-        self.recorder = lcm_util.Recorder(lc, channels)
+        self.recorder = lcm_util.Recorder(lc, [lcm_util.channel(c, actuator) for c in channels])
         self.commands: list[CommandResult] = []   # every command sent, heartbeats included
         self.heartbeats = 0
         self.results: dict[int, CommandResult] = {}
@@ -87,7 +89,8 @@ class LcmLink:
 
     # ------------------------------------------------------------------ messages
     def messages(self, channel: str) -> list:
-        return self.recorder.messages.get(channel, [])
+        """The messages of the base channel `channel` (e.g. lcm_util.TELEMETRY) of this actuator."""
+        return self.recorder.messages.get(lcm_util.channel(channel, self.actuator), [])
 
     @property
     def telemetry_messages(self) -> list:
@@ -109,7 +112,7 @@ class LcmLink:
         also what later heartbeats repeat."""
         seq = self._sequence.next()
         msg = lcm_util.command(seq, mode_value, key=self.key, **fields)
-        self.lc.publish(lcm_util.COMMAND, msg.encode())
+        self.lc.publish(lcm_util.channel(lcm_util.COMMAND, self.actuator), msg.encode())
         result = CommandResult(seq, telemetry.mode_name(mode_value), fields)
         self.commands.append(result)
         self._last_sent_s = self.now_s

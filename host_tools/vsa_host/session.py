@@ -103,6 +103,18 @@ class Session:
         return self._config_copy
 
     @property
+    def actuator(self) -> str:
+        """The actuator's name from its config (`name:`; "" unnamed): its channels' prefix."""
+        import yaml
+
+        return str((yaml.safe_load(self.config_path.read_text()) or {}).get("name") or "")
+
+    def pump(self, timeout_s: float) -> None:
+        """Handles messages once (heartbeats, stall and exit checks), for callers that keep
+        several sessions going at once."""
+        self._pump(timeout_s)
+
+    @property
     def firmware_program(self) -> Path:
         """The vsa_firmware this session runs: options.firmware_binary, else the build's."""
         o = self.options
@@ -146,7 +158,8 @@ class Session:
         scripted = o.script is not None or o.replay is not None
         # Scripted: the heartbeats are in the script, keyed to cycles like its commands.
         self.link = LcmLink(self.plant.open_lcm(), self.plant.channels, self.clock, 0.0 if scripted else o.heartbeat_s,
-                            self.plant.pump_batch, key=signing.key_from(o.command_key) if o.command_key else None)
+                            self.plant.pump_batch, key=signing.key_from(o.command_key) if o.command_key else None,
+                            actuator=self.actuator)
         if o.script is not None:
             self._write_script()
         if o.record is not None:

@@ -105,10 +105,11 @@ int main(int argc, char** argv) {
   hal_args.can_config = options.can_config;
   std::unique_ptr<Hal> hal = app::MakeHal(options.hal, hal_args, &error);
   if (!hal) return Fail(error);
-  // What runs, for the identity message (vsa ctl identity): build, file hashes, table, HAL.
+  // What runs, for the identity message (vsa ctl identity): build, file hashes, table, HAL (its
+  // --hal name, as a unit's command line gives it).
   const std::string actuator = config.name.c_str();
   lcm_bridge::IdentityInfo identity;
-  if (!app::MakeIdentityInfo({actuator, hal->Name(), options.config_path, options.can_config, table.table_hash},
+  if (!app::MakeIdentityInfo({actuator, options.hal, options.config_path, options.can_config, table.table_hash},
                              &identity, &error)) {
     return Fail(error);
   }

@@ -7,6 +7,8 @@
 #                            DBC check of its candump capture
 #   vcan_closed_loop_faults  silent drives, an axis error, a killed firmware, garbage frames: in
 #                            lockstep where the app runs it over CAN, else its real-time loop
+#   vcan_two_actuators       two firmware instances (named knee and hip) with two drive sets (nodes
+#                            1-3 and 4-6) on one vcan0: each moves only when told, identities
 #   vcan_closed_loop_bench   (label benchmark) round trip, loop rate, frames per cycle, bus load
 # VSA_FIRMWARE_BINARY=PATH (passed into the VM like every VSA_* variable) runs them against another
 # vsa_firmware than the build's.
@@ -26,6 +28,7 @@ endfunction()
 
 vsa_add_vcan_pytest(vcan_closed_loop vcan 600 ${CMAKE_CURRENT_SOURCE_DIR}/test_closed_loop_can.py)
 vsa_add_vcan_pytest(vcan_closed_loop_faults vcan 600 ${CMAKE_CURRENT_SOURCE_DIR}/test_faults_can.py)
+vsa_add_vcan_pytest(vcan_two_actuators vcan 900 ${CMAKE_CURRENT_SOURCE_DIR}/test_two_actuators_can.py)
 
 # Numbers, not assertions: `ctest -L benchmark -R vcan_closed_loop_bench -V` prints them.
 add_test(NAME vcan_closed_loop_bench
