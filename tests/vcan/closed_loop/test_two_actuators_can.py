@@ -112,12 +112,13 @@ def test_two_actuators_on_one_bus_move_only_when_told(pair):
     finally:
         for sub in subs:
             lc.unsubscribe(sub)
-    for n in BUS:
+    for n, s in (("knee", knee), ("hip", hip)):
         i = got[lcm_util.channel(lcm_util.IDENTITY, n)]
         print(f"\n{n}/VSA_IDENTITY: actuator {i.actuator} version {i.version} hal {i.hal} "
               f"can_config_hash {i.can_config_hash[:16]}... health {i.health}")
         assert i.actuator == n and i.hal == "can"
-        assert i.config_hash == hashlib.sha256(configs[n].read_bytes()).hexdigest()
+        # The file the firmware was started with (the session's copy, with its lockstep watchdog).
+        assert i.config_hash == hashlib.sha256(s.config_path.read_bytes()).hexdigest()
         assert i.can_config_hash == hashlib.sha256(BUS[n].read_bytes()).hexdigest()
 
     # Both enabled, holding 0.
