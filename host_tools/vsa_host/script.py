@@ -54,8 +54,9 @@ def check(steps: list[Step], end_s: float) -> None:
 
 
 def write(path: Path, steps: list[Step], end_s: float, rate_hz: float, heartbeat_s: float = 0.1,
-          sequences: SequenceCounter | None = None) -> tuple[list[CommandResult], int]:
-    """Writes the script as an LCM log at `path`; returns each step's CommandResult (to be
+          sequences: SequenceCounter | None = None, actuator: str = "") -> tuple[list[CommandResult], int]:
+    """Writes the script as an LCM log at `path` (on the channels of the actuator called
+    `actuator`, as its firmware's --replay reads them); returns each step's CommandResult (to be
     answered by the firmware's events) and the number of heartbeats written."""
     import lcm
 
@@ -78,8 +79,8 @@ def write(path: Path, steps: list[Step], end_s: float, rate_hz: float, heartbeat
             ev.kind = t.event_t.KIND_COMMAND
             ev.command_sequence = seq
             ev.command_mode = mode
-            log.write_event(msg.utime, lcm_util.COMMAND, msg.encode())
-            log.write_event(msg.utime, lcm_util.EVENTS, ev.encode())
+            log.write_event(msg.utime, lcm_util.channel(lcm_util.COMMAND, actuator), msg.encode())
+            log.write_event(msg.utime, lcm_util.channel(lcm_util.EVENTS, actuator), ev.encode())
             return CommandResult(seq, telemetry.mode_name(mode), dict(step.fields))
 
         for i, step in enumerate(steps):

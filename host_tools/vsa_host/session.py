@@ -149,7 +149,7 @@ class Session:
         o = self.options
         self._script_rate_hz = float(yaml.safe_load(self.config_path.read_text())["control"]["rate_hz"])
         self.script_results, self.script_heartbeats = script.write(
-            self.replay_path, o.script, o.script_end_s, self._script_rate_hz, o.heartbeat_s)
+            self.replay_path, o.script, o.script_end_s, self._script_rate_hz, o.heartbeat_s, actuator=self.actuator)
         self.link.commands.extend(self.script_results)
 
     def start(self) -> None:

@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
   app::ControlLoop loop(*hal, controller, *queues, loop_options);
   lcm_bridge::CommandLogLoad replay;
   if (!options.replay.empty()) {
-    replay = lcm_bridge::LoadCommandLog(options.replay);
+    replay = lcm_bridge::LoadCommandLog(options.replay, actuator);
     if (!replay.ok) return Fail("--replay: " + replay.error);
     loop.SetSchedule(&replay.commands);
     std::fprintf(stderr, "vsa_firmware: replaying %zu commands from %s (cycles %llu..%llu; %zu never taken, %zu undecodable)\n",

@@ -16,7 +16,9 @@
 
 namespace vsa::lcm_bridge {
 
-CommandLogLoad LoadCommandLog(const std::string& path) {
+CommandLogLoad LoadCommandLog(const std::string& path, const std::string& actuator) {
+  const std::string command_channel = ChannelName(actuator, kCommandChannel);
+  const std::string event_channel = ChannelName(actuator, kEventChannel);
   CommandLogLoad out;
   errno = 0;
   lcm::LogFile log(path, "r");
@@ -29,7 +31,7 @@ CommandLogLoad LoadCommandLog(const std::string& path) {
   std::size_t events = 0;
   for (const lcm::LogEvent* e = log.readNextEvent(); e != nullptr; e = log.readNextEvent()) {
     ++events;
-    if (e->channel == kCommandChannel) {
+    if (e->channel == command_channel) {
       vsa_lcm::actuator_command_t m;
       if (m.decode(e->data, 0, e->datalen) < 0) {
         ++out.undecodable;
@@ -37,7 +39,7 @@ CommandLogLoad LoadCommandLog(const std::string& path) {
       }
       const ActuatorCommand c = FromLcm(m);
       sent.emplace(c.sequence, c);
-    } else if (e->channel == kEventChannel) {
+    } else if (e->channel == event_channel) {
       vsa_lcm::event_t m;
       if (m.decode(e->data, 0, e->datalen) < 0) {
         ++out.undecodable;
@@ -66,8 +68,8 @@ CommandLogLoad LoadCommandLog(const std::string& path) {
     if (used.find(sequence) == used.end()) ++out.unmatched;
   }
   if (out.commands.empty()) {
-    out.error = path + ": no command the firmware took (" + std::to_string(sent.size()) + " on " + kCommandChannel +
-                ", none with its event on " + kEventChannel + ")" +
+    out.error = path + ": no command the firmware took (" + std::to_string(sent.size()) + " on " + command_channel +
+                ", none with its event on " + event_channel + ")" +
                 (out.undecodable > 0 ? "; " + std::to_string(out.undecodable) +
                                            " messages did not decode: a log of another version of the message types?"
                                      : "");

@@ -127,5 +127,32 @@ TEST_F(CommandLogTest, WhatCannotBeReplayedIsRefusedWithAReason) {
   EXPECT_NE(dut.error.find("no command the firmware took"), std::string::npos) << dut.error;
 }
 
+TEST_F(CommandLogTest, ANamedActuatorReadsItsOwnChannelsOnly) {
+  {
+    lcm::LogFile log(path_, "w");
+    ASSERT_TRUE(log.good());
+    ActuatorCommand c;
+    c.sequence = 20;
+    c.mode = static_cast<std::uint8_t>(Mode::kPosition);
+    Put(log, "knee/VSA_COMMAND", ToLcm(c));
+    c.sequence = 21;
+    Put(log, "hip/VSA_COMMAND", ToLcm(c));
+    Event e;
+    e.kind = EventKind::kCommand;
+    e.cycle = 40;
+    e.command_sequence = 20;
+    Put(log, "knee/VSA_EVENTS", ToLcm(e));
+    e.command_sequence = 21;
+    Put(log, "hip/VSA_EVENTS", ToLcm(e));
+  }
+  const CommandLogLoad knee = LoadCommandLog(path_, "knee");
+  ASSERT_TRUE(knee.ok) << knee.error;
+  ASSERT_EQ(knee.commands.size(), 1u);
+  EXPECT_EQ(knee.commands[0].command.sequence, 20u);
+  const CommandLogLoad unnamed = LoadCommandLog(path_);
+  EXPECT_FALSE(unnamed.ok);
+  EXPECT_NE(unnamed.error.find("0 on VSA_COMMAND"), std::string::npos) << unnamed.error;
+}
+
 }  // namespace
 }  // namespace vsa::lcm_bridge

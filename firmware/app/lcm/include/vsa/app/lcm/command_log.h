@@ -31,7 +31,8 @@ struct CommandLogLoad {
 };
 
 /// Reads `path`. A command whose sequence has several command events (a repeated sequence the
-/// firmware refused as stale) is scheduled once per event, as the firmware saw it.
-CommandLogLoad LoadCommandLog(const std::string& path);
+/// firmware refused as stale) is scheduled once per event, as the firmware saw it. `actuator`: the
+/// config's name; its channels are read (ChannelName(actuator, VSA_COMMAND), ...).
+CommandLogLoad LoadCommandLog(const std::string& path, const std::string& actuator = "");
 
 }  // namespace vsa::lcm_bridge
