@@ -24,7 +24,7 @@ if(Python3_Interpreter_FOUND)
         "VSA_ROOT=${PROJECT_SOURCE_DIR};VSA_BUILD=${PROJECT_BINARY_DIR};PYTHONPATH=${PROJECT_SOURCE_DIR}/host_tools")
   endforeach()
   # The identity message and two named actuators on one LCM network (lcm_identity.py).
-  foreach(scenario identity two_named)
+  foreach(scenario identity two_named named_session)
     add_test(NAME lcm_identity_${scenario}
              COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/lcm_identity.py --scenario ${scenario})
     set_tests_properties(lcm_identity_${scenario} PROPERTIES

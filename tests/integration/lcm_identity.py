@@ -8,6 +8,7 @@ LCM in a private network namespace (the harness of lcm_scenarios.py).
     two_named     two firmware + plant pairs on one LCM network, configs named `knee` and `hip`:
                   each identity names its actuator, a command to one moves it and not the other,
                   and nothing is published on the unprefixed channels
+    named_session a vsa_host session of a named config: its script (--replay) and link prefixed
 
     tests/integration/lcm_identity.py --scenario identity   (ctest -R lcm_identity)
 """
@@ -187,7 +188,26 @@ def scenario_two_named(workdir: Path) -> None:
         rig.close()
 
 
-SCENARIOS = {"identity": scenario_identity, "two_named": scenario_two_named}
+def scenario_named_session(workdir: Path) -> None:
+    """A session (vsa_host.session) of a named config: its link, heartbeats and a script (the
+    firmware's --replay) on the prefixed channels."""
+    from vsa_host.options import SessionOptions
+    from vsa_host.script import Step
+    from vsa_host.session import Session
+
+    config = named_config(workdir, "elbow")
+    steps = [Step(0.05, "position", {"equilibrium_rad": 0.0, "stiffness_Nm_per_rad": 200.0}),
+             Step(0.3, "position", {"equilibrium_rad": 0.25, "stiffness_Nm_per_rad": 200.0})]
+    with Session(SessionOptions(config=config, log_dir=workdir / "session", script=steps, script_end_s=1.0)) as s:
+        check(s.actuator == "elbow", f"the session's actuator {s.actuator!r}")
+        answers = [s.wait_script(i) for i in range(len(steps))]
+        q_l = s.latest.q_l_rad
+    print(f"elbow: script answers {[a.reason_name for a in answers]}, q_l {q_l:+.4f} rad at the end")
+    check(all(a.reason_name == "accepted" for a in answers), f"answers {[a.reason_name for a in answers]}")
+    check(abs(q_l - 0.25) < 0.02, f"q_l {q_l} after the script's step to 0.25 rad")
+
+
+SCENARIOS = {"identity": scenario_identity, "two_named": scenario_two_named, "named_session": scenario_named_session}
 
 
 def main() -> int:
