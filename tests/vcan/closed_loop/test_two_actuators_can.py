@@ -166,8 +166,9 @@ def test_two_actuators_on_one_bus_move_only_when_told(pair):
     for name in BUS:
         mine = [f for f in frames if f.node in NODES[name]]
         bus = can_demo.bus_numbers(mine, 500.0, motor_nodes=NODES[name][:2], estimate_nodes=NODES[name])
+        per = ", ".join(f"{k} {v:.3f}" for k, v in bus.per_cycle.items())
         print(f"{name} (nodes {NODES[name]}): {bus.frames} frames in {bus.cycles} cycles = "
-              f"{bus.frames_per_cycle:.2f} frames/cycle ({', '.join(f'{k} {v:.3f}' for k, v in bus.per_cycle.items())})")
+              f"{bus.frames_per_cycle:.2f} frames/cycle ({per})")
         assert bus.cycles > 100 and len({f.node for f in mine}) == 3
     strangers = [f for f in frames if f.node not in NODES["knee"] + NODES["hip"]]
     assert not strangers, f"{len(strangers)} frames of other nodes on the bus"
