@@ -31,6 +31,7 @@ CommandReceiver::CommandReceiver(const std::string& lcm_url, AppQueues& queues, 
     : lcm_(lcm_url),
       url_(lcm_url),
       channel_(ChannelName(actuator, lcm_bridge::kCommandChannel)),
+      identity_request_channel_(ChannelName(actuator, lcm_bridge::kIdentityRequestChannel)),
       queues_(queues),
       gate_(gate) {
   queues_.commands_signed = gate.have_key;
@@ -49,6 +50,12 @@ bool CommandReceiver::Start(std::string* error) {
     return false;
   }
   subscription_->setQueueCapacity(256);
+  // Identity requests come in here too (this thread's LCM already hears the network); the
+  // publisher thread answers them.
+  if (lcm_.subscribe(identity_request_channel_, &CommandReceiver::OnIdentityRequest, this) == nullptr) {
+    *error = "cannot subscribe to " + identity_request_channel_;
+    return false;
+  }
   thread_ = std::thread(&CommandReceiver::Loop, this);
   return true;
 }
@@ -65,6 +72,13 @@ void CommandReceiver::Loop() {
   while (!stopping_.load()) {
     if (poll(fds, 2, kIdlePollMs) > 0 && (fds[0].revents & POLLIN) != 0) lcm_.handleTimeout(0);
   }
+}
+
+void CommandReceiver::OnIdentityRequest(const lcm::ReceiveBuffer*, const std::string&) {
+  // Any message is a request (its content is ignored); the publisher rate-limits the answers.
+  identity_requests_.fetch_add(1, std::memory_order_relaxed);
+  queues_.identity_requested.store(true, std::memory_order_release);
+  queues_.publisher_bell.Ring();
 }
 
 void CommandReceiver::OnCommand(const lcm::ReceiveBuffer* buffer, const std::string&) {
@@ -96,7 +110,6 @@ TelemetryPublisher::TelemetryPublisher(const std::string& lcm_url, AppQueues& qu
       telemetry_channel_(ChannelName(actuator, lcm_bridge::kTelemetryChannel)),
       event_channel_(ChannelName(actuator, lcm_bridge::kEventChannel)),
       identity_channel_(ChannelName(actuator, lcm_bridge::kIdentityChannel)),
-      identity_request_channel_(ChannelName(actuator, lcm_bridge::kIdentityRequestChannel)),
       queues_(queues) {}
 
 void TelemetryPublisher::EnableIdentity(const lcm_bridge::IdentityInfo& info, double stall_after_s) {
@@ -114,11 +127,6 @@ bool TelemetryPublisher::Start(std::string* error) {
   }
   start_ns_ = rt::MonotonicNs();
   last_identity_ns_ = start_ns_;  // the first unasked one after a second, with the loop running
-  if (identity_enabled_ &&
-      lcm_.subscribe(identity_request_channel_, &TelemetryPublisher::OnIdentityRequest, this) == nullptr) {
-    *error = "cannot subscribe to " + identity_request_channel_;
-    return false;
-  }
   thread_ = std::thread(&TelemetryPublisher::Loop, this);
   return true;
 }
@@ -132,32 +140,21 @@ void TelemetryPublisher::Stop() {
 
 void TelemetryPublisher::Loop() {
   while (!stopping_.load()) {
-    if (!identity_enabled_) {
-      queues_.publisher_bell.Wait(kIdleWaitS);
-      Drain();
-      continue;
-    }
-    // Rung by the control thread, a request on the LCM socket, or the identity falling due.
-    pollfd fds[2] = {{queues_.publisher_bell.fd(), POLLIN, 0}, {lcm_.getFileno(), POLLIN, 0}};
-    poll(fds, 2, IdentityWaitMs(rt::MonotonicNs()));
-    if ((fds[0].revents & POLLIN) != 0) queues_.publisher_bell.Clear();
-    if ((fds[1].revents & POLLIN) != 0) lcm_.handleTimeout(0);
+    // Rung by the control thread or the command receiver (an identity request); or the
+    // identity falls due.
+    queues_.publisher_bell.Wait(identity_enabled_ ? IdentityWaitS(rt::MonotonicNs()) : kIdleWaitS);
     Drain();
+    if (!identity_enabled_) continue;
+    if (queues_.identity_requested.exchange(false, std::memory_order_acq_rel)) identity_requested_ = true;
     MaybePublishIdentity(rt::MonotonicNs());
   }
   Drain();  // what the control thread queued last
 }
 
-void TelemetryPublisher::OnIdentityRequest(const lcm::ReceiveBuffer*, const std::string&) {
-  // Any message is a request (its content is ignored); the answer is rate-limited.
-  identity_requested_ = true;
-  identity_requests_.fetch_add(1, std::memory_order_relaxed);
-}
-
-int TelemetryPublisher::IdentityWaitMs(std::int64_t now_ns) const {
+double TelemetryPublisher::IdentityWaitS(std::int64_t now_ns) const {
   const std::int64_t due_ns = last_identity_ns_ + (identity_requested_ ? kIdentityMinGapNs : kIdentityPeriodNs);
-  const std::int64_t left_ms = (due_ns - now_ns + 999'999) / 1'000'000;
-  return static_cast<int>(std::clamp<std::int64_t>(left_ms, 0, kIdlePollMs));
+  // At least a millisecond (no spinning on a due identity), at most the idle poll.
+  return 1e-9 * static_cast<double>(std::clamp<std::int64_t>(due_ns - now_ns, 1'000'000, kIdlePollMs * 1'000'000));
 }
 
 void TelemetryPublisher::MaybePublishIdentity(std::int64_t now_ns) {

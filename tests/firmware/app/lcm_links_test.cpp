@@ -6,8 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <memory>
 #include <string>
+#include <thread>
 
 namespace vsa::app {
 namespace {
@@ -38,6 +40,28 @@ TEST(TelemetryPublisherTest, PublishesEverySampleAndEventHandedOverAcrossThreads
   dut.Stop();  // publishes what is still queued
   EXPECT_EQ(dut.telemetry_sent(), static_cast<std::uint64_t>(kSamples));
   EXPECT_EQ(dut.events_sent(), static_cast<std::uint64_t>(events_pushed));
+  EXPECT_EQ(dut.send_failures(), 0u);
+}
+
+TEST(TelemetryPublisherTest, AnswersAnIdentityRequestFromAnotherThread) {
+  auto queues = std::make_unique<AppQueues>();
+  TelemetryPublisher dut("memq://", *queues, "knee");
+  lcm_bridge::IdentityInfo info;
+  info.actuator = std::string("knee");
+  info.version = std::string("v1.2-3-gabcdef0-dirty");
+  dut.EnableIdentity(info, 0.5);
+  std::string error;
+  ASSERT_TRUE(dut.Start(&error)) << error;
+  lcm_bridge::TelemetrySample sample;
+  sample.status.cycle = 1;
+  ASSERT_TRUE(queues->telemetry.TryPush(sample));
+  // As the command receiver does on a request: the flag, then the bell.
+  queues->identity_requested.store(true);
+  queues->publisher_bell.Ring();
+  for (int i = 0; i < 500 && dut.identity_sent() == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  dut.Stop();
+  EXPECT_GE(dut.identity_sent(), 1u);
+  EXPECT_FALSE(queues->identity_requested.load());
   EXPECT_EQ(dut.send_failures(), 0u);
 }
 

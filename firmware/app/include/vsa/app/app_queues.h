@@ -27,6 +27,8 @@ struct AppQueues {
   /// The command receiver's refusals by lcm_bridge::LinkRefusal (index 0 unused).
   std::array<std::atomic<std::uint64_t>, lcm_bridge::kLinkRefusalCount> link_refused{};
   bool commands_signed = false;  ///< set before the threads start: a command key is configured
+  /// The command receiver heard a message on [NAME/]VSA_IDENTITY_REQUEST (the publisher answers).
+  std::atomic<bool> identity_requested{false};
 };
 
 }  // namespace vsa::app

@@ -37,14 +37,18 @@ class CommandReceiver {
   void Stop();
   std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
   std::uint64_t undecodable() const { return undecodable_.load(std::memory_order_relaxed); }
+  /// Messages on [NAME/]VSA_IDENTITY_REQUEST (each flags AppQueues::identity_requested).
+  std::uint64_t identity_requests() const { return identity_requests_.load(std::memory_order_relaxed); }
 
  private:
   void Loop();
   void OnCommand(const lcm::ReceiveBuffer* buffer, const std::string& channel);
+  void OnIdentityRequest(const lcm::ReceiveBuffer* buffer, const std::string& channel);
 
   lcm::LCM lcm_;
   std::string url_;
   std::string channel_;
+  std::string identity_request_channel_;
   AppQueues& queues_;
   CommandGate gate_;  // the receiver thread's alone
   lcm::Subscription* subscription_ = nullptr;
@@ -53,13 +57,14 @@ class CommandReceiver {
   std::thread thread_;
   std::atomic<std::uint64_t> received_{0};
   std::atomic<std::uint64_t> undecodable_{0};
+  std::atomic<std::uint64_t> identity_requests_{0};
 };
 
 /// Translates, encodes and publishes the control thread's telemetry samples ([NAME/]VSA_TELEMETRY)
 /// and events ([NAME/]VSA_EVENTS); with EnableIdentity, also the identity ([NAME/]VSA_IDENTITY)
-/// about once a second and within ~100 ms of any message on [NAME/]VSA_IDENTITY_REQUEST (at most
-/// 10 a second), its live part from the last telemetry sample: the control thread does nothing
-/// for it.
+/// about once a second and within ~100 ms of a request (AppQueues::identity_requested, set by the
+/// CommandReceiver; at most 10 answers a second), its live part from the last telemetry sample:
+/// the control thread does nothing for it.
 class TelemetryPublisher {
  public:
   TelemetryPublisher(const std::string& lcm_url, AppQueues& queues, const std::string& actuator = "");
@@ -74,7 +79,6 @@ class TelemetryPublisher {
   /// Publishes what is still queued, then stops.
   void Stop();
   std::uint64_t identity_sent() const { return identity_sent_.load(std::memory_order_relaxed); }
-  std::uint64_t identity_requests() const { return identity_requests_.load(std::memory_order_relaxed); }
   std::uint64_t telemetry_sent() const { return telemetry_sent_.load(std::memory_order_relaxed); }
   std::uint64_t events_sent() const { return events_sent_.load(std::memory_order_relaxed); }
   /// Messages LCM refused to send (or that did not encode).
@@ -83,8 +87,7 @@ class TelemetryPublisher {
  private:
   void Loop();
   void Drain();
-  void OnIdentityRequest(const lcm::ReceiveBuffer* buffer, const std::string& channel);
-  int IdentityWaitMs(std::int64_t now_ns) const;
+  double IdentityWaitS(std::int64_t now_ns) const;
   void MaybePublishIdentity(std::int64_t now_ns);
 
   lcm::LCM lcm_;
@@ -92,7 +95,6 @@ class TelemetryPublisher {
   std::string telemetry_channel_;
   std::string event_channel_;
   std::string identity_channel_;
-  std::string identity_request_channel_;
   AppQueues& queues_;
   // Identity (the publisher thread's own once started).
   bool identity_enabled_ = false;
@@ -106,7 +108,6 @@ class TelemetryPublisher {
   lcm_bridge::TelemetrySample last_sample_;
   std::vector<std::uint8_t> identity_bytes_;
   std::atomic<std::uint64_t> identity_sent_{0};
-  std::atomic<std::uint64_t> identity_requests_{0};
   std::atomic<bool> stopping_{false};
   std::thread thread_;
   std::array<std::uint8_t, 2048> buffer_{};
