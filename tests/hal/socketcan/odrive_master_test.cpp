@@ -252,6 +252,33 @@ TEST_F(OdriveMasterTest, GarbageChangesNothingAndIsCounted) {
   for (std::uint32_t e : after.drive_error) EXPECT_EQ(e, 0u);
 }
 
+// A second actuator on the same bus (nodes 4, 5, 6: host_tools/config/can_bus_second_actuator.yaml):
+// its master's commands and its drives' answers reach this master only if the socket's filter lets
+// them through; then each is ignored and counted, and nothing of this actuator changes.
+TEST_F(OdriveMasterTest, ASecondActuatorsTrafficIsIgnoredAndCounted) {
+  BringUp();
+  const Feedback before = dut_.Cycle(Enabled());
+  const std::uint32_t ignored_before = dut_.master.frames_ignored();
+  int sent = 0;
+  for (std::uint8_t node = 4; node <= 6; ++node) {
+    const CanFrame traffic[] = {odrive::Encode(node, odrive::EncoderEstimates{50.0f, 3.0f}),
+                                odrive::Encode(node, odrive::Heartbeat{0x800u, 1, 0, false}),
+                                odrive::Encode(node, odrive::Torques{1.0f, 2.0f}),
+                                odrive::Encode(node, odrive::SetInputTorque{4.0f}),
+                                odrive::EncodeRequest(node, odrive::Cmd::kGetEncoderEstimates)};
+    for (const CanFrame& f : traffic) {
+      dut_.master.OnFrame(f, dut_.now_us);
+      ++sent;
+    }
+  }
+  EXPECT_EQ(dut_.master.frames_ignored(), ignored_before + static_cast<std::uint32_t>(sent));
+  const Feedback after = dut_.Cycle(Enabled());
+  EXPECT_EQ(after.health, 0u);
+  EXPECT_NEAR(after.motor1.position_rad, before.motor1.position_rad, 1e-3);
+  EXPECT_NEAR(after.link.position_rad, before.link.position_rad, 1e-3);
+  for (std::uint32_t e : after.drive_error) EXPECT_EQ(e, 0u);
+}
+
 // Found by tests/fuzz/can_master_fuzz: a NaN estimate went into the Feedback as NaN. Now it is
 // malformed: ignored and counted, the last finite value stays and the feedback goes stale.
 TEST_F(OdriveMasterTest, NonFiniteEstimatesAndTorquesAreIgnoredNotPassedOn) {
