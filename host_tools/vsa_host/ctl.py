@@ -292,7 +292,7 @@ def status_table(t, title: str, identity=None):
 
     table = Table(title=title, show_header=False, expand=False, title_justify="left")
     table.add_column(style="bold cyan", no_wrap=True)
-    table.add_column()
+    table.add_column(overflow="fold")  # hashes wrap, never end in an ellipsis
     if t is not None:
         for label, value in status_rows(t):
             style = "bold red" if label == "faults (latched)" and value != "none" else None
