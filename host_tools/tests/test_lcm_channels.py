@@ -47,3 +47,23 @@ def test_record_refuses_channels_with_actuator():
     assert done.returncode == 2 and "exclude each other" in done.stderr
     done = run_tool("record", "--actuator", "Knee", "--no-netns")
     assert done.returncode == 2 and "starting with a letter" in done.stderr
+
+
+def test_plot_takes_a_named_actuators_telemetry_from_a_log(tmp_path, capsys):
+    import lcm
+
+    from vsa_host import plot
+
+    T = lcm_util.types()
+    log_path = tmp_path / "knee.lcmlog"
+    log = lcm.EventLog(str(log_path), "w", overwrite=True)
+    for i in range(50):
+        m = T.telemetry_t()
+        m.utime, m.cycle, m.enabled, m.q_l_rad, m.k_Nm_per_rad = i * 10000, i * 10, True, 0.01 * i, 80.0
+        m.k_lo_Nm_per_rad, m.k_hi_Nm_per_rad, m.period_s, m.read_s, m.compute_s = 21.6, 1066.0, 1e-3, 5e-5, 1e-5
+        log.write_event(m.utime, lcm_util.channel(lcm_util.TELEMETRY, "knee"), m.encode())
+    log.close()
+    assert plot.main([str(log_path), "--out", str(tmp_path / "plots")]) == 2
+    assert "has no VSA_TELEMETRY messages (channels: knee/VSA_TELEMETRY)" in capsys.readouterr().err
+    assert plot.main([str(log_path), "--out", str(tmp_path / "plots"), "--actuator", "knee"]) == 0
+    assert (tmp_path / "plots" / "positions.png").stat().st_size > 10_000

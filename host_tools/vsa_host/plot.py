@@ -259,6 +259,10 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="vsa plot", description="Time-series PNGs of an LCM log of a run.")
     ap.add_argument("log", type=Path, help="an LCM log (vsa record, vsa demo --record)")
     ap.add_argument("--out", type=Path, help="folder for the PNGs (default: LOG's name + _plots)")
+    from .attach import actuator_name
+
+    ap.add_argument("--actuator", type=actuator_name, default="", metavar="NAME",
+                    help="plot the actuator named NAME (its channels NAME/VSA_...; default: unnamed)")
     args = ap.parse_args(argv)
     out = args.out or args.log.with_name(args.log.name + "_plots")
     try:
@@ -266,14 +270,14 @@ def main(argv: list[str] | None = None) -> int:
     except log2csv.LogError as e:
         print(f"vsa plot: {e}", file=sys.stderr)
         return 2
-    tel = channels.get(lcm_util.TELEMETRY)
+    tel = channels.get(lcm_util.channel(lcm_util.TELEMETRY, args.actuator))
     if tel is None or not len(tel["t_s"]):
-        print(f"vsa plot: {args.log} has no {lcm_util.TELEMETRY} messages (channels: "
+        print(f"vsa plot: {args.log} has no {lcm_util.channel(lcm_util.TELEMETRY, args.actuator)} messages (channels: "
               f"{', '.join(sorted(channels)) or 'none'})", file=sys.stderr)
         return 2
     from .session import state_on_firmware_time
 
-    state = channels.get(lcm_util.PLANT_STATE)
+    state = channels.get(lcm_util.channel(lcm_util.PLANT_STATE, args.actuator))
     if state is not None:
         state = state_on_firmware_time(state, tel)
     for path in timeseries(tel, state, out, title=args.log.name):
