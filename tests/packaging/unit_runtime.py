@@ -110,7 +110,7 @@ def banner(build, source, caps, wrapper=()):
               "kill $plant 2>/dev/null; wait $plant 2>/dev/null; exit $rc")
     # cwd /: the uid has no access to the build's parent folders' working directory otherwise.
     run = subprocess.run(["unshare", "-n", "sh", "-c", script], capture_output=True, text=True, timeout=60, cwd="/")
-    lines = [line for line in run.stderr.splitlines() if line.startswith("vsa_firmware: hal sim")]
+    lines = [line for line in run.stderr.splitlines() if line.startswith("vsa_firmware: ") and "hal sim" in line]
     if run.returncode != 0 or not lines:
         sys.exit(f"unit_runtime: the firmware did not run (exit {run.returncode}):\n{run.stderr}")
     return lines[0]
