@@ -16,6 +16,7 @@ set(VSA_ACTUATOR_CONFIG "${CMAKE_CURRENT_SOURCE_DIR}/host_tools/config/default_a
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(VsaWarnings)
 include(VsaSanitizers)
+include(VsaBuildInfo)  # the target vsa_build_info: version and commit for the firmware and its package
 
 # A bare-metal toolchain (cmake/toolchains/arm-none-eabi-cortex-m4f.cmake, CMAKE_SYSTEM_NAME Generic)
 # builds only the portable core and the Cortex-M4F images that run it (preset mcu-cortex-m4f).

@@ -1,67 +1,113 @@
 # SPDX-License-Identifier: Apache-2.0
-# What the firmware says it is (identity_t): the generated header vsa/app/build_info.h with the
-# version (`git describe --always --dirty --tags`), the commit (`git rev-parse HEAD`), the build
-# type and the compiler's target triple. Written at configure time and checked again at every
-# build (a custom target running this file in script mode): the header is rewritten only when its
-# text changes (a new commit, a tree turning dirty or clean), so an unchanged tree rebuilds
-# nothing and a new commit rebuilds one file and relinks. Without git (a source tarball) the
-# version and commit are "unknown".
+# What this build is, from git, computed in one place for the firmware and its package:
+#   <build>/build_info/vsa/app/build_info.h  the identity message's version, commit, package version,
+#                                            build type and target (vsa_firmware compiles it in)
+#   <build>/build_info/BUILD                 the same as text (installed as the package's doc/BUILD)
+#   <build>/build_info/package_info.cmake    the Debian version, read by cpack
+# Written at configure time and checked again at every build (the target vsa_build_info, in ALL,
+# runs this file in script mode): each file is rewritten only when its text changes (a new commit,
+# a tree turning dirty or clean), so an unchanged tree rebuilds nothing and a new commit rebuilds
+# one file and relinks. Without git (a source tarball) the version and commit are "unknown".
 #
-# Script mode: cmake -DVSA_SOURCE_DIR=.. -DVSA_OUTPUT=.. -DVSA_BUILD_TYPE=.. -DVSA_TARGET=..
-#              [-DVSA_GIT=/usr/bin/git] -P VsaBuildInfo.cmake
+# The Debian version, from git describe:
+#   a tag vX.Y.Z, N commits on:      X.Y.Z+N.gHASH    (at the tag itself: X.Y.Z)
+#   no tag yet:                      BASE~C.gHASH     BASE = project(VERSION), C = commits in HEAD;
+#                                    `~` sorts before BASE, so a later tag vBASE is newer, and C
+#                                    grows along the history, so dpkg sees each build as an upgrade
+#   local changes:                   ... .dirty appended
+#   no git:                          BASE
+# Every one is a valid Debian version (digits first; only [0-9A-Za-z.+~]).
+#
+# Script mode: cmake -DVSA_SOURCE_DIR=.. -DVSA_OUT_DIR=.. -DVSA_BASE_VERSION=.. -DVSA_BUILD_TYPE=..
+#              -DVSA_TARGET=.. [-DVSA_GIT=/usr/bin/git] -P VsaBuildInfo.cmake
 
-function(vsa_build_info_write source_dir output build_type target git)
+function(_vsa_write_if_changed path text)
+  set(old "")
+  if(EXISTS "${path}")
+    file(READ "${path}" old)
+  endif()
+  if(NOT old STREQUAL text)
+    file(WRITE "${path}" "${text}")
+  endif()
+endfunction()
+
+function(_vsa_git out)
+  execute_process(COMMAND "${VSA_GIT_EXE}" -C "${VSA_SRC}" ${ARGN} OUTPUT_VARIABLE text RESULT_VARIABLE rc
+                  ERROR_QUIET OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(NOT rc EQUAL 0)
+    set(text "")
+  endif()
+  set(${out} "${text}" PARENT_SCOPE)
+endfunction()
+
+function(vsa_build_info_write source_dir out_dir base_version build_type target git)
+  set(VSA_SRC "${source_dir}")
+  set(VSA_GIT_EXE "${git}")
   set(version "unknown")
   set(commit "unknown")
+  set(package_version "${base_version}")
   if(git AND EXISTS "${git}")
-    execute_process(COMMAND "${git}" -C "${source_dir}" describe --always --dirty --tags
-                    OUTPUT_VARIABLE out RESULT_VARIABLE rc ERROR_QUIET OUTPUT_STRIP_TRAILING_WHITESPACE)
-    if(rc EQUAL 0 AND NOT out STREQUAL "")
-      set(version "${out}")
+    _vsa_git(describe describe --always --dirty --tags)
+    _vsa_git(head rev-parse HEAD)
+    if(NOT describe STREQUAL "")
+      set(version "${describe}")
     endif()
-    execute_process(COMMAND "${git}" -C "${source_dir}" rev-parse HEAD
-                    OUTPUT_VARIABLE out RESULT_VARIABLE rc ERROR_QUIET OUTPUT_STRIP_TRAILING_WHITESPACE)
-    if(rc EQUAL 0 AND out MATCHES "^[0-9a-f]+$")
-      set(commit "${out}")
+    if(head MATCHES "^[0-9a-f]+$")
+      set(commit "${head}")
+    endif()
+    _vsa_git(long describe --tags --long --dirty --match "v[0-9]*")
+    if(long MATCHES "^v([0-9][0-9A-Za-z.+~]*)-([0-9]+)-g([0-9a-f]+)(-dirty)?$")
+      set(package_version "${CMAKE_MATCH_1}")
+      if(NOT CMAKE_MATCH_2 EQUAL 0 OR CMAKE_MATCH_4)
+        string(APPEND package_version "+${CMAKE_MATCH_2}.g${CMAKE_MATCH_3}")
+      endif()
+      if(CMAKE_MATCH_4)
+        string(APPEND package_version ".dirty")
+      endif()
+    elseif(NOT commit STREQUAL "unknown")
+      _vsa_git(count rev-list --count HEAD)
+      string(SUBSTRING "${commit}" 0 7 short)
+      set(package_version "${base_version}~${count}.g${short}")
+      if(version MATCHES "-dirty$")
+        string(APPEND package_version ".dirty")
+      endif()
     endif()
   endif()
-  if(build_type STREQUAL "")
-    set(build_type "unknown")
+  if(NOT package_version MATCHES "^[0-9][0-9A-Za-z.+~]*$")
+    message(FATAL_ERROR "build info: '${package_version}' is not a valid Debian version (from git describe '${long}')")
   endif()
-  if(target STREQUAL "")
-    set(target "unknown")
-  endif()
-  set(text "// Generated by cmake/VsaBuildInfo.cmake at build time: do not edit, never commit.
+  foreach(var build_type target)
+    if("${${var}}" STREQUAL "")
+      set(${var} "unknown")
+    endif()
+  endforeach()
+  _vsa_write_if_changed("${out_dir}/vsa/app/build_info.h" "// Generated by cmake/VsaBuildInfo.cmake at build time: do not edit, never commit.
 #pragma once
 
 namespace vsa::app::build_info {
 
-inline constexpr const char kVersion[] = \"${version}\";      ///< git describe --always --dirty --tags
-inline constexpr const char kGitCommit[] = \"${commit}\";     ///< git rev-parse HEAD
+inline constexpr const char kVersion[] = \"${version}\";                ///< git describe --always --dirty --tags
+inline constexpr const char kGitCommit[] = \"${commit}\";               ///< git rev-parse HEAD
 inline constexpr const char kBuildType[] = \"${build_type}\";
-inline constexpr const char kTarget[] = \"${target}\";        ///< the compiler's target triple
+inline constexpr const char kTarget[] = \"${target}\";                  ///< the compiler's target triple
 
 }  // namespace vsa::app::build_info
 ")
-  # For the rest of the configure step (the package version): the version as of configuring.
-  set_property(GLOBAL PROPERTY VSA_BUILD_VERSION "${version}")
-  set(old "")
-  if(EXISTS "${output}")
-    file(READ "${output}" old)
-  endif()
-  if(NOT old STREQUAL text)
-    file(WRITE "${output}" "${text}")
-  endif()
+  _vsa_write_if_changed("${out_dir}/package_info.cmake"
+    "set(VSA_PACKAGE_VERSION \"${package_version}\")\nset(VSA_GIT_DESCRIBE \"${version}\")\nset(VSA_GIT_COMMIT \"${commit}\")\n")
+  _vsa_write_if_changed("${out_dir}/BUILD"
+    "package_version=${package_version}\ngit_describe=${version}\ngit_commit=${commit}\n")
 endfunction()
 
 if(CMAKE_SCRIPT_MODE_FILE)
-  vsa_build_info_write("${VSA_SOURCE_DIR}" "${VSA_OUTPUT}" "${VSA_BUILD_TYPE}" "${VSA_TARGET}" "${VSA_GIT}")
+  vsa_build_info_write("${VSA_SOURCE_DIR}" "${VSA_OUT_DIR}" "${VSA_BASE_VERSION}" "${VSA_BUILD_TYPE}" "${VSA_TARGET}"
+                       "${VSA_GIT}")
   return()
 endif()
 
-# vsa_build_info(<target>): <target> gets the include directory of the generated header and
-# regenerates it before it compiles.
-function(vsa_build_info target)
+# Configure time: the target vsa_build_info and the folder it writes (VSA_BUILD_INFO_DIR).
+set(VSA_BUILD_INFO_DIR "${CMAKE_BINARY_DIR}/build_info")
+function(_vsa_build_info_target)
   find_package(Git QUIET)
   set(git "")
   if(GIT_FOUND)
@@ -81,16 +127,23 @@ function(vsa_build_info target)
   if(triple STREQUAL "")
     string(TOLOWER "${CMAKE_SYSTEM_PROCESSOR}-${CMAKE_SYSTEM_NAME}" triple)
   endif()
-  set(dir "${CMAKE_CURRENT_BINARY_DIR}/build_info_include")
-  set(header "${dir}/vsa/app/build_info.h")
-  vsa_build_info_write("${PROJECT_SOURCE_DIR}" "${header}" "${CMAKE_BUILD_TYPE}" "${triple}" "${git}")
-  add_custom_target(${target}_header
-    COMMAND "${CMAKE_COMMAND}" -DVSA_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DVSA_OUTPUT=${header}
-            -DVSA_BUILD_TYPE=${CMAKE_BUILD_TYPE} -DVSA_TARGET=${triple} -DVSA_GIT=${git}
-            -P "${PROJECT_SOURCE_DIR}/cmake/VsaBuildInfo.cmake"
-    BYPRODUCTS "${header}"
+  vsa_build_info_write("${PROJECT_SOURCE_DIR}" "${VSA_BUILD_INFO_DIR}" "${PROJECT_VERSION}" "${CMAKE_BUILD_TYPE}"
+                       "${triple}" "${git}")
+  add_custom_target(vsa_build_info ALL
+    COMMAND "${CMAKE_COMMAND}" -DVSA_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DVSA_OUT_DIR=${VSA_BUILD_INFO_DIR}
+            -DVSA_BASE_VERSION=${PROJECT_VERSION} -DVSA_BUILD_TYPE=${CMAKE_BUILD_TYPE} -DVSA_TARGET=${triple}
+            -DVSA_GIT=${git} -P "${PROJECT_SOURCE_DIR}/cmake/VsaBuildInfo.cmake"
+    BYPRODUCTS "${VSA_BUILD_INFO_DIR}/vsa/app/build_info.h" "${VSA_BUILD_INFO_DIR}/BUILD"
+               "${VSA_BUILD_INFO_DIR}/package_info.cmake"
     COMMENT "build info: git describe"
     VERBATIM)
-  add_dependencies(${target} ${target}_header)
-  target_include_directories(${target} PRIVATE "${dir}")
+endfunction()
+if(NOT TARGET vsa_build_info)
+  _vsa_build_info_target()
+endif()
+
+# vsa_build_info(<target>): <target> compiles with vsa/app/build_info.h, regenerated before it.
+function(vsa_build_info target)
+  add_dependencies(${target} vsa_build_info)
+  target_include_directories(${target} PRIVATE "${VSA_BUILD_INFO_DIR}")
 endfunction()

@@ -19,17 +19,11 @@ install(FILES "${_config}/can_bus.yaml" DESTINATION /etc/vsa COMPONENT ${_compon
 install(FILES default/vsa-firmware DESTINATION /etc/default COMPONENT ${_component})
 install(FILES systemd/vsa-firmware.service DESTINATION /lib/systemd/system COMPONENT ${_component})
 install(PROGRAMS vsa-can-setup DESTINATION lib/vsa-firmware COMPONENT ${_component})
-install(FILES README.Debian "${CMAKE_CURRENT_BINARY_DIR}/BUILD" DESTINATION share/doc/vsa-firmware
+install(FILES README.Debian "${VSA_BUILD_INFO_DIR}/BUILD" DESTINATION share/doc/vsa-firmware
         COMPONENT ${_component})
 
-# The version, at build time (not configure time, so it follows every commit): vsa_package_info
-# writes BUILD and package_info.cmake, which cpack reads (cpack_project_config.cmake).
-add_custom_target(vsa_package_info
-  COMMAND "${CMAKE_COMMAND}" -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR}
-          -DBASE_VERSION=${PROJECT_VERSION} -P "${CMAKE_CURRENT_SOURCE_DIR}/package_info.cmake"
-  BYPRODUCTS "${CMAKE_CURRENT_BINARY_DIR}/BUILD" "${CMAKE_CURRENT_BINARY_DIR}/package_info.cmake"
-  COMMENT "vsa-firmware: package version from git describe"
-  VERBATIM)
+# The version: BUILD and package_info.cmake come from cmake/VsaBuildInfo.cmake (the target
+# vsa_build_info, in every build), the same run that gives the firmware its identity.
 
 # Debian architecture of this tree.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
@@ -96,7 +90,7 @@ set(CPACK_INSTALL_CMAKE_PROJECTS "${CMAKE_BINARY_DIR};${PROJECT_NAME};${_compone
 set(CPACK_PROJECT_CONFIG_FILE "${CMAKE_CURRENT_SOURCE_DIR}/cpack_project_config.cmake")
 set(CPACK_PRE_BUILD_SCRIPTS "${CMAKE_CURRENT_SOURCE_DIR}/check_staged.cmake")
 # For those two scripts, which run inside cpack:
-set(CPACK_VSA_PACKAGE_INFO "${CMAKE_CURRENT_BINARY_DIR}/package_info.cmake")
+set(CPACK_VSA_PACKAGE_INFO "${VSA_BUILD_INFO_DIR}/package_info.cmake")
 set(CPACK_VSA_SONAME_PACKAGES "${VSA_DEB_SONAME_PACKAGES}")
 set(CPACK_VSA_CROSS "${CMAKE_CROSSCOMPILING}")
 set(CPACK_VSA_READELF "${CMAKE_READELF}")

@@ -6,7 +6,6 @@
 #   vsa_firmware  the program
 # The HAL backends are linked privately, for the registry alone (--hal sim|can).
 include(VsaLcm)
-include(VsaBuildInfo)
 find_package(Threads REQUIRED)
 add_subdirectory(lcm)
 find_package(CLI11 CONFIG REQUIRED)

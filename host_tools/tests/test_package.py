@@ -184,8 +184,9 @@ def test_the_arm64_package_depends_on_what_its_binary_needs_in_the_versions_debi
 def package_version(repo, tmp_path):
     out = tmp_path / "out"
     out.mkdir(exist_ok=True)
-    done = run("cmake", f"-DSOURCE_DIR={repo}", f"-DOUT_DIR={out}", "-DBASE_VERSION=0.1.0", "-P",
-               PACKAGING / "package_info.cmake")
+    done = run("cmake", f"-DVSA_SOURCE_DIR={repo}", f"-DVSA_OUT_DIR={out}", "-DVSA_BASE_VERSION=0.1.0",
+               "-DVSA_BUILD_TYPE=Release", "-DVSA_TARGET=x86_64-linux-gnu", f"-DVSA_GIT={shutil.which('git')}",
+               "-P", ROOT / "cmake/VsaBuildInfo.cmake")
     assert done.returncode == 0, done.stderr
     return re.search(r'VSA_PACKAGE_VERSION "([^"]*)"', (out / "package_info.cmake").read_text()).group(1)
 
