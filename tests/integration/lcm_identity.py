@@ -28,7 +28,7 @@ from lcm_scenarios import CONFIG, FIRMWARE, PLANT, SIM_CONFIG, Rig, check
 from vsa_host import lcm_util, netns
 from vsa_host.paths import BUILD, ROOT
 
-BUILD_INFO = BUILD / "firmware" / "app" / "build_info_include" / "vsa" / "app" / "build_info.h"
+BUILD_INFO = BUILD / "build_info" / "vsa" / "app" / "build_info.h"
 
 
 def built_version() -> tuple[str, str]:
