@@ -205,7 +205,15 @@ def spawn(name: str, argv: list[str], unit: dict, env: dict[str, str], privilege
             if v:
                 n = resource.RLIM_INFINITY if v == "infinity" else int(v.rstrip("KMG") or 0) * (
                     {"K": 1 << 10, "M": 1 << 20, "G": 1 << 30}.get(v[-1], 1))
-                resource.setrlimit(res, (n, n))
+                try:
+                    resource.setrlimit(res, (n, n))
+                except (ValueError, OSError):
+                    # A container without CAP_SYS_RESOURCE cannot raise the hard limit: take what it allows.
+                    soft, hard = resource.getrlimit(res)
+                    got = hard if n == resource.RLIM_INFINITY or (hard != resource.RLIM_INFINITY and n > hard) else n
+                    resource.setrlimit(res, (got, hard))
+                    os.write(2, f"systemd-standin: {key}={v} is above this container's hard limit; "
+                                f"{key} is {got} (hard {hard})\n".encode())
         cpus = last(unit, "CPUAffinity")
         if cpus:
             wanted = set()

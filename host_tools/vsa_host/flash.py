@@ -186,15 +186,54 @@ class Expected:
     version: str
     spring_table_hash: str
     config_hash: str
+    describe: str = ""  # git describe / commit the package was built from (its BUILD file), if known
+    commit: str = ""
 
 
-def version_matches(identity_version: str, package_version: str) -> bool:
+BUILD_FILE = "usr/share/doc/vsa-firmware/BUILD"
+
+
+def deb_build_info(deb: Path) -> dict[str, str]:
+    """The package's BUILD file (package_version=, git_describe=, git_commit=), {} without one."""
+    import tarfile
+
+    proc = subprocess.Popen(["dpkg-deb", "--fsys-tarfile", str(deb)], stdout=subprocess.PIPE)
+    out: dict[str, str] = {}
+    try:
+        with tarfile.open(fileobj=proc.stdout, mode="r|*") as tar:
+            for member in tar:
+                if member.name.lstrip("./") == BUILD_FILE and member.isfile():
+                    for line in tar.extractfile(member).read().decode(errors="replace").splitlines():
+                        k, _, v = line.partition("=")
+                        out[k.strip()] = v.strip()
+                    break
+    except tarfile.TarError:
+        pass
+    finally:
+        proc.stdout.close()
+        proc.kill()
+        proc.wait()
+    return out
+
+
+def identity_is(ident, expected: Expected) -> bool:
+    """The identity is of the expected build: its commit and describe (from the package's BUILD
+    file), else its version compared with the package version."""
+    if expected.commit:
+        return ident.git_commit == expected.commit and (not expected.describe or ident.version == expected.describe)
+    return version_matches(ident.version, expected.version, ident.git_commit)
+
+
+def version_matches(identity_version: str, package_version: str, identity_commit: str = "") -> bool:
     """The identity says `git describe`; the package version is made from it (Debian allows no
     leading letter and no '-' in an upstream version without a revision, so it may be mangled)."""
     def norm(v: str) -> str:
         v = v.split(":", 1)[-1]
         v = v[1:] if v[:1] in ("v", "V") and v[1:2].isdigit() else v
         return re.sub(r"[-+~_.]", ".", v)
+    m = re.search(r"(?:^|[.+~-])g([0-9a-f]{7,40})(?:$|[.+~-])", package_version)
+    if m and (m.group(1) in identity_version or identity_commit.startswith(m.group(1))):
+        return True
     return bool(identity_version) and (identity_version == package_version or
                                        norm(identity_version) == norm(package_version) or
                                        norm(package_version).startswith(norm(identity_version)))
@@ -239,8 +278,10 @@ def wait_identity(opts: Options, expected: Expected, timeout_s: float, step: str
                 continue
             got["last"] = None
             wrong = []
-            if not version_matches(ident.version, expected.version):
-                wrong.append(f"version {ident.version!r} (expected the package's {expected.version!r})")
+            if not identity_is(ident, expected):
+                wrong.append(f"version {ident.version!r}, commit {ident.git_commit[:12]} (expected the package's "
+                             f"{expected.version!r}" + (f", built from {expected.describe or expected.commit[:12]}"
+                                                        if expected.commit else "") + ")")
             if expected.spring_table_hash and ident.spring_table_hash.lower() != expected.spring_table_hash:
                 wrong.append(f"spring_table_hash {ident.spring_table_hash} (expected {expected.spring_table_hash})")
             if expected.config_hash and ident.config_hash.lower() != expected.config_hash:
@@ -278,6 +319,7 @@ class Flash:
         self.previous: dict | None = None  # {"version", "deb", "config"} kept by the last good flash
         self.installed_version = ""
         self.touched = False                # the board's package or config was changed
+        self.build_info: dict[str, str] = {}
 
     def say(self, text: str) -> None:
         print(text, file=self.out, flush=True)
@@ -323,6 +365,10 @@ class Flash:
             raise FlashError("check", f"{deb.name} is for {fields.get('Architecture')}, not --arch {o.arch}",
                              f"build it with host_tools/vsa package --arch {o.arch}")
         version = fields["Version"]
+        self.build_info = {} if (o.dry_run and not deb.exists()) else deb_build_info(deb)
+        if self.build_info.get("git_commit"):
+            self.say(f"      {deb.name}: version {version}, built from {self.build_info.get('git_describe', '?')} "
+                     f"({self.build_info['git_commit'][:12]})")
         config_hash = table_hash = ""
         if o.config is not None:
             self.show(f"{BUILD}/host_tools/table_gen/vsa_table_gen --config {o.config} --out TMP  (the config loads)")
@@ -343,7 +389,9 @@ class Flash:
             self.installed_version = inst[0] if len(inst) >= 2 and inst[1].startswith("ii") else ""
             kept = lines[2].split()
             if len(kept) >= 2:
-                self.previous = {"version": kept[0], "deb": kept[1], "config": f"{STATE_DIR}/{kept[0]}.actuator.yaml"}
+                self.previous = {"version": kept[0], "deb": kept[1], "config": f"{STATE_DIR}/{kept[0]}.actuator.yaml",
+                                 "git_commit": kept[2] if len(kept) > 2 else "",
+                                 "git_describe": kept[3] if len(kept) > 3 else ""}
             self.say(f"      board: {board_arch}, installed {self.installed_version or 'nothing'}, "
                      f"kept for roll-back: {self.previous['version'] if self.previous else 'nothing'}")
             if self.installed_version and (not self.previous or self.previous["version"] != self.installed_version):
@@ -375,7 +423,8 @@ class Flash:
         self.step("keep", f"keep {deb.name} on {o.host} for the next roll-back")
         self.remote("keep", f"cp {remote_deb} {STATE_DIR}/{deb.name} && cp {ACTUATOR_CONFIG} "
                     f"{STATE_DIR}/{version}.actuator.yaml && "
-                    f"echo '{version} {STATE_DIR}/{deb.name}' > {STATE_DIR}/current && "
+                    f"echo '{version} {STATE_DIR}/{deb.name} {self.build_info.get('git_commit', '')} "
+                    f"{self.build_info.get('git_describe', '')}' > {STATE_DIR}/current && "
                     + (f"[ '{self.previous['deb']}' = '{STATE_DIR}/{deb.name}' ] || "
                        f"echo '{self.previous['version']} {self.previous['deb']}' > {STATE_DIR}/previous; "
                        if self.previous else "true; ")
@@ -397,6 +446,7 @@ class Flash:
 
     def restart_and_confirm(self, version, table_hash, config_hash, restart_step, identity_step):
         o = self.opts
+        version_is_new = restart_step == "restart"  # a roll-back's package is known by its version only
         if restart_step == "restart":
             self.step("restart", f"restart {SERVICE} (active after READY=1)")
         self.remote(restart_step, "systemctl daemon-reload")
@@ -427,7 +477,9 @@ class Flash:
             return None
         remaining = max(5.0, o.timeout_s - (time.monotonic() - t0))
         try:
-            ident = wait_identity(o, Expected(version, table_hash, config_hash), remaining, identity_step)
+            info = self.build_info if version_is_new else (self.previous or {})
+            ident = wait_identity(o, Expected(version, table_hash, config_hash, info.get("git_describe", ""),
+                                              info.get("git_commit", "")), remaining, identity_step)
         except FlashError as e:
             e.args = (e.args[0] + self.journal(),)
             raise
