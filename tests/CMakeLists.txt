@@ -4,6 +4,7 @@
 #   closed_loop the real control code against the real plant, one process
 #   integration across processes and buses (LCM in a private netns, vcan)
 #   python      the host tools' pytest suite
+#   package     the Debian package's unit (systemd-analyze verify)
 include(VsaTest)
 add_subdirectory(architecture)
 add_subdirectory(firmware)
@@ -19,3 +20,4 @@ add_subdirectory(integration)
 add_subdirectory(vcan)
 add_subdirectory(scenarios)
 add_subdirectory(deploy)
+add_subdirectory(packaging)
