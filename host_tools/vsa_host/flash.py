@@ -153,6 +153,18 @@ def deb_fields(deb: Path) -> dict[str, str]:
     return out
 
 
+def depends_names(deb: Path) -> list[str]:
+    """The package names of the .deb's Depends (the first of each set of alternatives)."""
+    done = subprocess.run(["dpkg-deb", "-f", str(deb), "Depends"], capture_output=True, text=True)
+    names = []
+    for dep in done.stdout.replace("\n", " ").split(","):
+        first = dep.split("|")[0].strip()
+        name = re.split(r"[\s(:]", first, maxsplit=1)[0] if first else ""
+        if name:
+            names.append(name)
+    return names
+
+
 def sha256_file(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -376,6 +388,7 @@ class Flash:
                 table_hash = table_hash_of(o.config)
                 config_hash = sha256_file(o.config)
                 self.say(f"      config {o.config}: sha256 {config_hash[:16]}..., spring table {table_hash}")
+        needed = [] if (o.dry_run and not deb.exists()) else depends_names(deb)
         r = self.remote("check", "dpkg --print-architecture; "
                         f"dpkg-query -W -f '${{Version}} ${{db:Status-Abbrev}}\\n' {PACKAGE} 2>/dev/null || true; "
                         f"cat {STATE_DIR}/current 2>/dev/null || true", timeout=120)
@@ -392,6 +405,15 @@ class Flash:
                 self.previous = {"version": kept[0], "deb": kept[1], "config": f"{STATE_DIR}/{kept[0]}.actuator.yaml",
                                  "git_commit": kept[2] if len(kept) > 2 else "",
                                  "git_describe": kept[3] if len(kept) > 3 else ""}
+            if needed:
+                have = self.board.run("check", "dpkg-query -W -f '${Package} ${db:Status-Abbrev}\\n' "
+                                      + " ".join(needed) + " 2>/dev/null || true", timeout=120).stdout
+                present = {l.split()[0].split(":")[0] for l in have.splitlines()
+                           if len(l.split()) >= 2 and l.split()[1].startswith("ii")}
+                missing = [n for n in needed if n not in present]
+                if missing:
+                    raise FlashError("check", f"{o.host} lacks packages {PACKAGE} depends on: {' '.join(missing)}",
+                                     f"install them on the board: apt-get install {' '.join(missing)}")
             self.say(f"      board: {board_arch}, installed {self.installed_version or 'nothing'}, "
                      f"kept for roll-back: {self.previous['version'] if self.previous else 'nothing'}")
             if self.installed_version and (not self.previous or self.previous["version"] != self.installed_version):
@@ -439,7 +461,11 @@ class Flash:
         # The config in use now is saved first: a roll-back puts it back.
         self.remote("install", f"mkdir -p {STATE_DIR} && if [ -f {ACTUATOR_CONFIG} ]; then "
                     f"cp {ACTUATOR_CONFIG} {STATE_DIR}/before-flash.actuator.yaml; fi")
-        self.remote("install", f"DEBIAN_FRONTEND=noninteractive dpkg -i --force-confold {remote_deb}", timeout=600)
+        try:
+            self.remote("install", f"DEBIAN_FRONTEND=noninteractive dpkg -i --force-confold {remote_deb}", timeout=600)
+        except FlashError as e:
+            e.remedy = e.remedy or "dpkg's message above names the problem (a missing dependency: apt-get install it on the board)"
+            raise
         if with_config:
             self.remote("install", f"install -m 0644 {incoming}/actuator.yaml {ACTUATOR_CONFIG}")
         self.restart_and_confirm(version, table_hash, config_hash, "restart", "identity")
@@ -481,6 +507,11 @@ class Flash:
             ident = wait_identity(o, Expected(version, table_hash, config_hash, info.get("git_describe", ""),
                                               info.get("git_commit", "")), remaining, identity_step)
         except FlashError as e:
+            state = self.board.run(identity_step, f"systemctl is-active {SERVICE}", check=False, timeout=60).stdout.strip()
+            if state != "active":
+                raise FlashError(identity_step, f"{SERVICE} started, then became {state or 'unknown'} before its "
+                                 f"identity showed the package{self.journal()}",
+                                 "its last lines above say why (a watchdog timeout: the loop stalled or faulted)") from None
             e.args = (e.args[0] + self.journal(),)
             raise
         self.say(f"      identity: {describe_identity(ident)}")

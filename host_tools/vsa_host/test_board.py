@@ -31,8 +31,9 @@ from pathlib import Path
 SUITE = "bookworm"
 ARCH = "arm64"
 MIRROR = "http://deb.debian.org/debian"
-# sshd to reach the board; the firmware's runtime libraries (as the package's Depends); python3 for
-# the systemctl stand-in; iproute2/procps for looking around on the board.
+# sshd to reach the board; the package's Depends (the firmware's runtime libraries, adduser for its
+# user, iproute2 for its CAN set-up helper), as a board's image has them; python3 for the systemctl
+# stand-in; procps for looking around on the board.
 PACKAGES = (
     "openssh-server",
     "libyaml-cpp0.7",
@@ -40,6 +41,7 @@ PACKAGES = (
     "libglib2.0-0",
     "libsystemd0",
     "adduser",
+    "iproute2",
     "python3-minimal",
     "libpython3.11-stdlib",
     "procps",
