@@ -135,11 +135,23 @@ def _copy_ca_certs(root: Path) -> None:
 
 
 def build_root(log=print) -> Path:
-    """The cached arm64 root, made by debootstrap (two stages) if it is not there yet."""
+    """The cached arm64 root, made by debootstrap (two stages) if it is not there yet (under a lock:
+    parallel runs wait for one build)."""
+    import fcntl
+
     ensure_binfmt()
     root = cached_root()
     if (root / ".vsa-board-done").exists():
         return root
+    CACHE.mkdir(parents=True, exist_ok=True)
+    with open(CACHE / ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if (root / ".vsa-board-done").exists():
+            return root
+        return _build_root_locked(root, log)
+
+
+def _build_root_locked(root: Path, log) -> Path:
     if shutil.which("debootstrap") is None:
         raise BoardUnavailable("debootstrap is not installed (apt-get install debootstrap)")
     work = root.with_name(root.name + ".partial")
@@ -160,6 +172,10 @@ def build_root(log=print) -> Path:
     (work / ".vsa-board-done").write_text(f"{cache_key()}\n{time.monotonic() - t0:.1f} s\n")
     work.rename(root)
     log(f"test board: root ready in {time.monotonic() - t0:.0f} s: {root}")
+    for old in CACHE.glob("root-*"):  # roots of older package lists
+        if old != root and not old.name.endswith(".partial"):
+            _umount_below(old)
+            shutil.rmtree(old, ignore_errors=True)
     return root
 
 
