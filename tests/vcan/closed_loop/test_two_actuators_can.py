@@ -112,12 +112,13 @@ def test_two_actuators_on_one_bus_move_only_when_told(pair):
     finally:
         for sub in subs:
             lc.unsubscribe(sub)
-    for n in BUS:
+    for n, s in (("knee", knee), ("hip", hip)):
         i = got[lcm_util.channel(lcm_util.IDENTITY, n)]
         print(f"\n{n}/VSA_IDENTITY: actuator {i.actuator} version {i.version} hal {i.hal} "
               f"can_config_hash {i.can_config_hash[:16]}... health {i.health}")
         assert i.actuator == n and i.hal == "can"
-        assert i.config_hash == hashlib.sha256(configs[n].read_bytes()).hexdigest()
+        # The file the firmware was started with (the session's copy, with its lockstep watchdog).
+        assert i.config_hash == hashlib.sha256(s.config_path.read_bytes()).hexdigest()
         assert i.can_config_hash == hashlib.sha256(BUS[n].read_bytes()).hexdigest()
 
     # Both enabled, holding 0.
@@ -165,8 +166,9 @@ def test_two_actuators_on_one_bus_move_only_when_told(pair):
     for name in BUS:
         mine = [f for f in frames if f.node in NODES[name]]
         bus = can_demo.bus_numbers(mine, 500.0, motor_nodes=NODES[name][:2], estimate_nodes=NODES[name])
+        per = ", ".join(f"{k} {v:.3f}" for k, v in bus.per_cycle.items())
         print(f"{name} (nodes {NODES[name]}): {bus.frames} frames in {bus.cycles} cycles = "
-              f"{bus.frames_per_cycle:.2f} frames/cycle ({', '.join(f'{k} {v:.3f}' for k, v in bus.per_cycle.items())})")
+              f"{bus.frames_per_cycle:.2f} frames/cycle ({per})")
         assert bus.cycles > 100 and len({f.node for f in mine}) == 3
     strangers = [f for f in frames if f.node not in NODES["knee"] + NODES["hip"]]
     assert not strangers, f"{len(strangers)} frames of other nodes on the bus"

@@ -29,6 +29,8 @@ struct AppQueues {
   std::array<std::atomic<std::uint64_t>, lcm_bridge::kLinkRefusalCount> link_refused{};
   LoopHeartbeat heartbeat;  ///< the control thread's cycle count and faults, for the service watchdog
   bool commands_signed = false;  ///< set before the threads start: a command key is configured
+  /// The command receiver heard a message on [NAME/]VSA_IDENTITY_REQUEST (the publisher answers).
+  std::atomic<bool> identity_requested{false};
 };
 
 }  // namespace vsa::app
