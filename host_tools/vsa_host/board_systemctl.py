@@ -182,7 +182,7 @@ def alive(pid) -> bool:
 # the supervisor (a detached process per running service)
 
 def spawn(name: str, argv: list[str], unit: dict, env: dict[str, str], privileged: bool,
-          notify_path: str | None, watchdog_s: float) -> int:
+          notify_path: str | None, watchdog_s: float, main: bool = True) -> int:
     log = os.open(os.path.join(LOG_DIR, name + ".log"), os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o640)
     pid = os.fork()
     if pid:
@@ -212,8 +212,9 @@ def spawn(name: str, argv: list[str], unit: dict, env: dict[str, str], privilege
                     soft, hard = resource.getrlimit(res)
                     got = hard if n == resource.RLIM_INFINITY or (hard != resource.RLIM_INFINITY and n > hard) else n
                     resource.setrlimit(res, (got, hard))
-                    os.write(2, f"systemd-standin: {key}={v} is above this container's hard limit; "
-                                f"{key} is {got} (hard {hard})\n".encode())
+                    if main:  # said once a start, for the main process
+                        os.write(2, f"systemd-standin: {key}={v} is above this container's hard limit; "
+                                    f"{key} is {got} (hard {hard})\n".encode())
         cpus = last(unit, "CPUAffinity")
         if cpus:
             wanted = set()
@@ -302,7 +303,7 @@ def run_once(name, unit, env, stype, watchdog_s, start_timeout, stop_timeout, no
     """One start of the service, until its main process is gone: the result word, as systemd's."""
     for line in unit.get("ExecStartPre", []):
         prefixes, argv = split_command(line, env)
-        pid = spawn(name, argv, unit, env, "+" in prefixes or "!" in prefixes, None, 0)
+        pid = spawn(name, argv, unit, env, "+" in prefixes or "!" in prefixes, None, 0, main=False)
         _, status = os.waitpid(pid, 0)
         if os.waitstatus_to_exitcode(status) != 0 and "-" not in prefixes:
             log_line(name, f"{name}: Control process exited, status={os.waitstatus_to_exitcode(status)}")

@@ -536,7 +536,7 @@ class Flash:
     def journal(self) -> str:
         if self.opts.dry_run:
             return ""
-        r = self.board.run("journal", f"journalctl -u {SERVICE} -n 8 --no-pager 2>&1 | tail -n 8", check=False,
+        r = self.board.run("journal", f"journalctl -u {SERVICE} -n 16 --no-pager 2>&1 | tail -n 16", check=False,
                            timeout=60)
         text = "\n        ".join(l for l in r.stdout.splitlines() if l.strip())
         return f"\n      the service's last lines:\n        {text}" if text else ""
