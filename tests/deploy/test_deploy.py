@@ -115,21 +115,31 @@ def board(tmp_path_factory):
     plant = None
     try:
         cfg = board_config(b.dir / "board_actuator.yaml")
-        log = open(b.dir / "plant.log", "w")
-        plant = subprocess.Popen(b.host_side([str(PLANT), "--config", str(cfg), "--sim-config",
-                                              str(ROOT / "host_tools" / "config" / "sim_plant.yaml"),
-                                              "--lcm-url", LCM_URL, "--state-rate-hz", "0"]),
-                                 stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        plant = start_plant(b, cfg, "plant.log")
         b.config = cfg
         yield b
     finally:
         if plant is not None:
-            plant.send_signal(signal.SIGTERM)
-            try:
-                plant.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                plant.kill()
+            stop_plant(plant)
         b.down()
+
+
+def start_plant(b, config: Path, log_name: str) -> subprocess.Popen:
+    """The sim plant on the host side of the veth (its channels follow the config's name)."""
+    log = open(b.dir / log_name, "w")
+    return subprocess.Popen(b.host_side([str(PLANT), "--config", str(config), "--sim-config",
+                                         str(ROOT / "host_tools" / "config" / "sim_plant.yaml"),
+                                         "--lcm-url", LCM_URL, "--state-rate-hz", "0"]),
+                            stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def stop_plant(plant: subprocess.Popen) -> None:
+    plant.send_signal(signal.SIGTERM)
+    try:
+        plant.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        plant.kill()
+        plant.wait(timeout=10)
 
 
 def flash(board, *args: str) -> subprocess.CompletedProcess:
@@ -201,3 +211,16 @@ def test_flash_then_roll_back_broken_packages(board, tmp_path):
     assert installed_version(board) == version
     log = board.ssh("journalctl -u vsa-firmware.service -n 400").stdout
     assert "Watchdog timeout" in log or "no identity" in failed.stderr, log[-2000:]
+
+    # 4. A named actuator: its config with `name: knee`, its plant on knee/ channels, --actuator knee.
+    knee = tmp_path / "knee.yaml"
+    knee.write_text("name: knee\n" + board.config.read_text())
+    plant = start_plant(board, knee, "plant-knee.log")
+    try:
+        named = flash(board, "--deb", str(good), "--config", str(knee), "--actuator", "knee")
+    finally:
+        stop_plant(plant)
+    assert named.returncode == 0, f"{named.stdout}\n{named.stderr}"
+    assert "knee/VSA_IDENTITY" in named.stdout
+    line = identity_line(named.stdout)
+    assert "actuator knee," in line and hashlib.sha256(knee.read_bytes()).hexdigest()[:16] in line, line
