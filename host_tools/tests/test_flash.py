@@ -140,3 +140,21 @@ def test_standin_reads_the_unit_as_systemd(tmp_path):
                     "udpm://239.255.76.67:7667?ttl=1", "two words", "--last"]
     prefixes, argv = board_systemctl.split_command("+/usr/lib/x/setup $ARGS", env)
     assert prefixes == "+" and argv[0] == "/usr/lib/x/setup"
+
+
+def test_test_board_says_why_it_cannot_run(tmp_path, monkeypatch):
+    from vsa_host import test_board
+
+    monkeypatch.setattr(test_board, "BINFMT", tmp_path / "no-such-dir" / "binfmt_misc")
+    with pytest.raises(test_board.BoardUnavailable) as e:
+        test_board.ensure_binfmt()
+    text = str(e.value)
+    assert "needs root" in text or "binfmt_misc cannot be mounted on" in text
+
+
+def test_test_board_cache_key_follows_the_package_list(monkeypatch):
+    from vsa_host import test_board
+
+    key = test_board.cache_key()
+    monkeypatch.setattr(test_board, "PACKAGES", test_board.PACKAGES + ("less",))
+    assert test_board.cache_key() != key
