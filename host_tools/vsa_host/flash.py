@@ -77,13 +77,10 @@ class Options:
 
 
 def channel(base: str, actuator: str) -> str:
-    """`[NAME/]BASE`, as the firmware names its channels (lcm_util's helper where it has one)."""
+    """`[NAME/]BASE`, as the firmware names its channels."""
     from . import lcm_util
 
-    helper = getattr(lcm_util, "channel", None)
-    if callable(helper):
-        return helper(base, actuator)
-    return f"{actuator}/{base}" if actuator else base
+    return lcm_util.channel(base, actuator)
 
 
 # ---------------------------------------------------------------------------------------------
