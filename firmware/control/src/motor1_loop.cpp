@@ -40,7 +40,8 @@ void SpeedFoldback(double limit, double speed_limit, double fraction, double ome
 Motor1Loop::Motor1Loop(const ActuatorConfig& c)
     : schedule_(TwoMassFromConfig(c), WeightsFromConfig(c.control),
                 0.5 * SmallK(SpringParamsFromConfig(c), c.spring.x_r_max_m),
-                2.0 * SmallK(SpringParamsFromConfig(c), c.spring.x_r_min_m), 1.0 / c.control.rate_hz),
+                2.0 * SmallK(SpringParamsFromConfig(c), c.spring.x_r_min_m), 1.0 / c.control.rate_hz,
+                c.control.motor1_feedback_latency_s),
       inertia_kgm2_(c.motor1.inertia_kgm2),
       damping_Nms_per_rad_(c.motor1.damping_Nms_per_rad),
       torque_limit_Nm_(c.motor1.torque_limit_Nm),
@@ -50,16 +51,29 @@ Motor1Loop::Motor1Loop(const ActuatorConfig& c)
 
 double Motor1Loop::Update(const Motor1Input& in, double dt_s) {
   const LqrGain gain = schedule_.At(in.k_Nm_per_rad);
+  const int in_flight = schedule_.states() - kMeasuredStates;
   const double e_m = in.q_m1_rad - in.r_m_rad;
-  LqrState x;
-  x << e_m, in.dq_m1_rad_per_s - in.dr_m_rad_per_s, in.q_l_rad - in.r_l_rad,
-      in.dq_l_rad_per_s - in.dr_l_rad_per_s, integral_rad_s_;
+  const double e_l = in.q_l_rad - in.r_l_rad;
+  LqrState x = LqrState::Zero(schedule_.states());
+  x(0) = e_m;
+  x(1) = in.dq_m1_rad_per_s - in.dr_m_rad_per_s;
+  x(2) = e_l;
+  x(3) = in.dq_l_rad_per_s - in.dr_l_rad_per_s;
+  x(4) = integral_rad_s_;
+  for (int j = 0; j < in_flight; ++j) x(kMeasuredStates + j) = in_flight_[static_cast<std::size_t>(j)];
   const double feedforward = -in.tau_spring_Nm + inertia_kgm2_ * in.ddr_m_rad_per_s2 +
                              damping_Nms_per_rad_ * in.dr_m_rad_per_s;
   const double raw = feedforward - (gain * x)(0, 0);
   double lo = 0.0, hi = 0.0;
   SpeedFoldback(torque_limit_Nm_, speed_limit_rad_per_s_, foldback_fraction_, in.dq_m1_rad_per_s, &lo, &hi);
   const double torque = std::clamp(raw, lo, hi);
+
+  // The torque sent, as the design model holds it: less the feedforward about the reference
+  // (-T linearised: -k (e_l - e_m)), so a limited torque is remembered as what it was.
+  for (int j = in_flight - 1; j > 0; --j) {
+    in_flight_[static_cast<std::size_t>(j)] = in_flight_[static_cast<std::size_t>(j - 1)];
+  }
+  if (in_flight > 0) in_flight_[0] = torque - feedforward - in.k_Nm_per_rad * (e_l - e_m);
 
   // Integrate unless the output is pinned and the error would pin it harder (u = -K5 z).
   const double k5 = gain(0, 4);

@@ -12,7 +12,12 @@ namespace {
 constexpr double kDt_s = 0.001;
 
 double SpectralRadius(const LqrA& m) {
-  return Eigen::EigenSolver<LqrA>(m, false).eigenvalues().cwiseAbs().maxCoeff();
+  return Eigen::EigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(m), false).eigenvalues().cwiseAbs().maxCoeff();
+}
+
+// The design model without delay.
+void DiscreteTwoMassModel(const TwoMassParams& p, double k, double dt_s, LqrA* a, LqrB* b) {
+  ASSERT_TRUE(DelayedTwoMassModel(p, k, dt_s, 0.0, a, b));
 }
 
 class GainScheduleTest : public ::testing::Test {
@@ -70,22 +75,24 @@ TEST_F(GainScheduleTest, DoublingAgreesWithPlainRiccatiIteration) {
   DiscreteTwoMassModel(params_, 300.0, kDt_s, &a, &b);
   LqrGain k_sda;
   ASSERT_TRUE(SolveDiscreteLqr(a, b, weights_, &k_sda));
-  // The obvious (slow) value iteration of the same Riccati equation.
-  LqrA q = LqrA::Zero();
+  // The obvious (slow) value iteration of the same Riccati equation (plain dynamic matrices).
+  const Eigen::MatrixXd ad = a, bd = b;
+  Eigen::MatrixXd q = Eigen::MatrixXd::Zero(5, 5);
   q.diagonal() << 1.0 / (weights_.motor_error_rad * weights_.motor_error_rad),
       1.0 / (weights_.motor_speed_rad_per_s * weights_.motor_speed_rad_per_s),
       1.0 / (weights_.link_error_rad * weights_.link_error_rad),
       1.0 / (weights_.link_speed_rad_per_s * weights_.link_speed_rad_per_s),
       1.0 / (weights_.integral_rad_s * weights_.integral_rad_s);
   const double r = 1.0 / (weights_.torque_Nm * weights_.torque_Nm);
-  LqrA p = q;
+  Eigen::MatrixXd p = q;
   for (int i = 0; i < 200000; ++i) {
-    const double s = r + (b.transpose() * p * b)(0, 0);
-    const LqrA next = q + a.transpose() * p * a - (a.transpose() * p * b) * (b.transpose() * p * a) / s;
+    const double s = r + (bd.transpose() * p * bd)(0, 0);
+    const Eigen::MatrixXd pb = ad.transpose() * p * bd;
+    const Eigen::MatrixXd next = q + ad.transpose() * p * ad - pb * pb.transpose() / s;
     if ((next - p).cwiseAbs().maxCoeff() <= 1e-10 * next.cwiseAbs().maxCoeff()) break;
     p = next;
   }
-  const LqrGain k_iter = (b.transpose() * p * a) / (r + (b.transpose() * p * b)(0, 0));
+  const Eigen::MatrixXd k_iter = (bd.transpose() * p * ad) / (r + (bd.transpose() * p * bd)(0, 0));
   for (int j = 0; j < 5; ++j) EXPECT_NEAR(k_sda(j), k_iter(j), 1e-5 * std::fabs(k_iter(j)) + 1e-9) << j;
 }
 
@@ -100,6 +107,67 @@ TEST_F(GainScheduleTest, RefusesAnEmptyStiffnessRange) {
   EXPECT_FALSE(GainSchedule(params_, weights_, 100.0, 100.0, kDt_s).ok());
   EXPECT_FALSE(GainSchedule(params_, weights_, -1.0, 100.0, kDt_s).ok());
   EXPECT_FALSE(GainSchedule(params_, weights_, 10.0, 100.0, 0.0).ok());
+}
+
+
+TEST(DelayStatesTest, CountsTheTorquesInFlight) {
+  EXPECT_EQ(DelayStates(0.0, 0.001), 0);
+  EXPECT_EQ(DelayStates(0.001, 0.001), 1);
+  EXPECT_EQ(DelayStates(0.0015, 0.001), 2);  // a part period still needs the older torque
+  EXPECT_EQ(DelayStates(0.003, 0.001), 3);
+  EXPECT_EQ(DelayStates(0.008, 0.001), kMaxDelayPeriods);
+  EXPECT_EQ(DelayStates(0.0081, 0.001), -1);
+  EXPECT_EQ(DelayStates(-0.001, 0.001), -1);
+  EXPECT_EQ(DelayStates(std::nan(""), 0.001), -1);
+}
+
+TEST_F(GainScheduleTest, ADelayedTorqueReachesThePlantOnlyThroughTheTorquesInFlight) {
+  // Two periods: the input goes into the newest in-flight state, which shifts into the older one,
+  // which drives motor 1 as the undelayed input would.
+  LqrA a0, a2;
+  LqrB b0, b2;
+  const double k = 0.0;  // no feedforward coupling: the columns are the ZOH's
+  ASSERT_TRUE(DelayedTwoMassModel(params_, k, kDt_s, 0.0, &a0, &b0));
+  ASSERT_TRUE(DelayedTwoMassModel(params_, k, kDt_s, 2 * kDt_s, &a2, &b2));
+  ASSERT_EQ(a2.rows(), 7);
+  EXPECT_EQ(b2.head(5).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(b2(5), 1.0);
+  EXPECT_EQ(a2(6, 5), 1.0);
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(a2(i, 6), b0(i)) << i;
+  EXPECT_EQ(a2.col(5).head(4).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST_F(GainScheduleTest, APartPeriodSplitsTheTorqueBetweenTwoInFlight) {
+  // Half a period: the plant feels the last torque for the first half, this one for the second;
+  // together they are the whole period's ZOH column.
+  LqrA a0, ah;
+  LqrB b0, bh;
+  ASSERT_TRUE(DelayedTwoMassModel(params_, 0.0, kDt_s, 0.0, &a0, &b0));
+  ASSERT_TRUE(DelayedTwoMassModel(params_, 0.0, kDt_s, 0.5 * kDt_s, &ah, &bh));
+  ASSERT_EQ(ah.rows(), 6);
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(bh(i) + ah(i, 5), b0(i), 1e-15) << i;
+  EXPECT_GT(bh(1), 0.0);
+  EXPECT_GT(ah(1, 5), 0.0);
+}
+
+TEST_F(GainScheduleTest, DesignsForOneToThreePeriodsStabiliseTheirDelayedModels) {
+  for (double delay_s : {0.001, 0.002, 0.003, 0.0025}) {
+    const GainSchedule dut(params_, weights_, 10.0, 2000.0, kDt_s, delay_s);
+    ASSERT_TRUE(dut.ok()) << delay_s;
+    EXPECT_EQ(dut.states(), 5 + DelayStates(delay_s, kDt_s));
+    for (double k = 11.0; k < 2000.0; k *= 1.3) {
+      LqrA a;
+      LqrB b;
+      ASSERT_TRUE(DelayedTwoMassModel(params_, k, kDt_s, delay_s, &a, &b));
+      EXPECT_LT(SpectralRadius(a - b * dut.At(k)), 0.999) << "delay " << delay_s << " s, k = " << k;
+    }
+  }
+}
+
+TEST_F(GainScheduleTest, RefusesADelayBeyondWhatItDesignsFor) {
+  EXPECT_FALSE(GainSchedule(params_, weights_, 10.0, 100.0, kDt_s, 0.0095).ok());
+  EXPECT_FALSE(GainSchedule(params_, weights_, 10.0, 100.0, kDt_s, -0.001).ok());
+  EXPECT_EQ(GainSchedule(params_, weights_, 10.0, 100.0, kDt_s, 0.0095).At(50.0).size(), 5);
 }
 
 }  // namespace

@@ -30,6 +30,9 @@ struct ControlConfig {
   double lqr_integral_rad_s = 0.0005;
   double lqr_torque_Nm = 2.0;
   double motor1_integral_limit_Nm = 50.0;  ///< anti-windup: bound on the integral's torque share
+  double motor1_feedback_latency_s = 0.001;  ///< motor 1's loop delay the LQR is designed for: the
+                                             ///< feedback's age plus the transport to the drive
+                                             ///< (at most 8 periods)
   double speed_foldback_fraction = 0.98;   ///< torque folds back from this fraction of a speed limit
   double link_load_observer_hz = 20.0;     ///< bandwidth of the link's external-torque estimate;
                                            ///< 0 = off (the integral alone then takes the load)
@@ -72,6 +75,7 @@ struct ControlConfig {
     v.Field("lqr_integral_rad_s", &lqr_integral_rad_s, FieldRule::kPositive);
     v.Field("lqr_torque_Nm", &lqr_torque_Nm, FieldRule::kPositive);
     v.Field("motor1_integral_limit_Nm", &motor1_integral_limit_Nm, FieldRule::kNonNegative);
+    v.Field("motor1_feedback_latency_s", &motor1_feedback_latency_s, FieldRule::kNonNegative);
     v.Field("speed_foldback_fraction", &speed_foldback_fraction, FieldRule::kFraction);
     v.Field("link_load_observer_hz", &link_load_observer_hz, FieldRule::kNonNegative);
     v.Field("stiffness_slew_Nm_per_rad_per_s", &stiffness_slew_Nm_per_rad_per_s, FieldRule::kPositive);

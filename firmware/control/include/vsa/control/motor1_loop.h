@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 
+#include <array>
+
 #include "vsa/config/actuator_config.h"
 #include "vsa/control/gain_schedule.h"
 
@@ -18,7 +20,10 @@ struct Motor1Input {
 };
 
 /// Motor 1: the equilibrium. Torque = -T (the spring's pull on motor 1) + the reference's inertia and
-/// damping + LQR on [q_m1 - r_m, dq_m1 - dr_m, q_l - r_l, dq_l - dr_l, integral of (q_m1 - r_m)].
+/// damping + LQR on [q_m1 - r_m, dq_m1 - dr_m, q_l - r_l, dq_l - dr_l, integral of (q_m1 - r_m)]
+/// and the torques still in flight: the gains are designed for the loop's delay
+/// (control.motor1_feedback_latency_s: the feedback's age plus the transport to the drive), with the
+/// torques sent in the last ceil(delay / period) cycles as states (vsa/control/gain_schedule.h).
 /// The integral acts on motor 1's position, not the link's, so under a steady external torque the
 /// link deflects as the physical spring does while motor 1 holds the equilibrium. Torque is limited,
 /// and folds back near the speed limit; the integral does not wind up against either.
@@ -27,8 +32,11 @@ class Motor1Loop {
   explicit Motor1Loop(const ActuatorConfig& config);
 
   bool ok() const { return schedule_.ok(); }
-  /// Forgets the integral (on enabling).
-  void Reset() { integral_rad_s_ = 0.0; }
+  /// Forgets the integral and the torques in flight (on enabling).
+  void Reset() {
+    integral_rad_s_ = 0.0;
+    in_flight_.fill(0.0);
+  }
   /// One cycle: the torque to command.
   double Update(const Motor1Input& in, double dt_s);
   double integral_rad_s() const { return integral_rad_s_; }
@@ -43,6 +51,8 @@ class Motor1Loop {
   double foldback_fraction_;
   double integral_limit_Nm_;
   double integral_rad_s_ = 0.0;
+  /// The last cycles' torques less their feedforward, newest first (the LQR's delay states).
+  std::array<double, kMaxDelayPeriods> in_flight_{};
 };
 
 /// The torque range a motor may use at speed omega: the full +-limit below fraction * speed limit,

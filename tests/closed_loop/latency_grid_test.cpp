@@ -1,0 +1,140 @@
+// SPDX-License-Identifier: Apache-2.0
+// Motor 1 designed for the delay it has: a 0.5 rad equilibrium step with the plant's feedback 0, 1, 2
+// and 3 ms late (sensors.feedback_latency_s) and the LQR designed for that latency
+// (control.motor1_feedback_latency_s), at the softest, a middle and the stiffest setting. Each cell:
+// stable, the link settled to 2 % within 0.35 s of the command, overshoot at most 2 % (settle time
+// and overshoot as vsa_host.metrics defines them: step_metrics.h). Beside the grid, the default
+// design (one period) against plants with less and more delay than it was designed for.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "closed_loop_rig.h"
+#include "step_metrics.h"
+
+namespace vsa {
+namespace {
+
+constexpr double kStep_rad = 0.5;
+constexpr double kRecord_s = 1.2;
+
+struct Cell {
+  double plant_latency_s;
+  double design_latency_s;
+  double k_Nm_per_rad;
+};
+
+struct CellResult {
+  double settle_s = -1.0;
+  double overshoot = 0.0;        // of the step
+  double late_error_rad = 0.0;   // largest |q_l - target| over the record's last 0.4 s
+  double peak_torque_Nm = 0.0;   // largest |motor 1 torque| after the command
+  double k_Nm_per_rad = 0.0;
+  std::uint32_t faults = 0;
+};
+
+CellResult RunCell(const Cell& cell, bool expect_clean = true) {
+  ActuatorConfig actuator = testing::DefaultActuator();
+  actuator.control.motor1_feedback_latency_s = cell.design_latency_s;
+  // The plant's sensors start by repeating their first sample for the latency: no timeout for that.
+  actuator.control.feedback_timeout_s = 0.01;
+  sim::PlantSimConfig sim = testing::NoisySimConfig();
+  sim.sensors.feedback_latency_s = cell.plant_latency_s;
+  testing::ClosedLoopRig rig(actuator, sim);
+  CellResult r;
+  EXPECT_TRUE(rig.dut_.config_ok());
+  rig.Cycle();
+  const double k = std::clamp(cell.k_Nm_per_rad, rig.status().k_lo_Nm_per_rad, rig.status().k_hi_Nm_per_rad);
+  rig.EnableAt(k);
+  rig.Run(0.3);  // the latency's ring filled, the roller there
+  const double start = rig.truth().q_l_rad;
+  const CommandReason why = rig.Position(kStep_rad, k);
+  // A ringing link narrows what the deflection allows: then the stiffness is clamped, as any would be.
+  EXPECT_TRUE(why == CommandReason::kAccepted || (why == CommandReason::kStiffnessOutOfRange && !expect_clean))
+      << CommandReasonName(why);
+  std::vector<double> t, q;
+  const int n = testing::ClosedLoopRig::Cycles(kRecord_s);
+  for (int i = 1; i <= n; ++i) {
+    const MotorCommand c = rig.Tick();
+    t.push_back(i * testing::ClosedLoopRig::kDt_s);
+    q.push_back(rig.truth().q_l_rad);
+    r.peak_torque_Nm = std::fmax(r.peak_torque_Nm, std::fabs(c.motor1_torque_Nm));
+    if (t.back() > kRecord_s - 0.4) r.late_error_rad = std::fmax(r.late_error_rad, std::fabs(q.back() - kStep_rad));
+  }
+  r.settle_s = testing::SettleTime(t, q, start, kStep_rad, 0.02);
+  r.overshoot = testing::Overshoot(q, start, kStep_rad);
+  r.k_Nm_per_rad = rig.status().k_Nm_per_rad;
+  r.faults = rig.status().faults;
+  return r;
+}
+
+void Print(const Cell& cell, const CellResult& r) {
+  std::printf("latency plant %.0f ms, design %.0f ms, k = %6.1f N m/rad: settled (2 %%) in %.3f s, overshoot %.2f %%, "
+              "late error %.2f mrad, peak motor 1 torque %.2f N m, faults 0x%x\n",
+              cell.plant_latency_s * 1e3, cell.design_latency_s * 1e3, r.k_Nm_per_rad, r.settle_s,
+              100.0 * r.overshoot, r.late_error_rad * 1e3, r.peak_torque_Nm, r.faults);
+}
+
+void ExpectStableAndSettled(const CellResult& r) {
+  EXPECT_EQ(r.faults, 0u);
+  EXPECT_GT(r.settle_s, 0.0) << "never settled (or unstable)";
+  EXPECT_LE(r.settle_s, 0.35);
+  EXPECT_LE(r.overshoot, 0.02);
+  EXPECT_LT(r.late_error_rad, 0.02 * kStep_rad);  // still inside the band at the end: no growing oscillation
+}
+
+class LatencyGridTest : public ::testing::TestWithParam<std::tuple<double, double>> {};
+
+TEST_P(LatencyGridTest, DesignedForItsLatencyTheStepSettlesIn350msWithin2Percent) {
+  const auto [latency_s, k] = GetParam();
+  const Cell cell{latency_s, latency_s, k};
+  const CellResult r = RunCell(cell);
+  Print(cell, r);
+  RecordProperty("settle_ms", static_cast<int>(std::lround(r.settle_s * 1e3)));
+  ExpectStableAndSettled(r);
+}
+
+std::string CellName(const ::testing::TestParamInfo<std::tuple<double, double>>& info) {
+  const auto [latency_s, k] = info.param;
+  const char* stiffness = k < 50.0 ? "Softest" : (k < 500.0 ? "Middle" : "Stiffest");
+  return std::to_string(static_cast<int>(std::lround(latency_s * 1e3))) + "ms" + stiffness;
+}
+
+// 22 and 1070 N m/rad are the travel's ends (clamped to what the table allows), 150 about their
+// geometric mean.
+INSTANTIATE_TEST_SUITE_P(Grid, LatencyGridTest,
+                         ::testing::Combine(::testing::Values(0.0, 0.001, 0.002, 0.003),
+                                            ::testing::Values(22.0, 150.0, 1070.0)),
+                         CellName);
+
+class LatencyMismatchTest : public ::testing::TestWithParam<std::tuple<double, double>> {};
+
+TEST_P(LatencyMismatchTest, TheDefaultDesignRidesLessAndMoreDelayThanItAssumes) {
+  const auto [plant_latency_s, k] = GetParam();
+  const Cell cell{plant_latency_s, testing::DefaultActuator().control.motor1_feedback_latency_s, k};
+  const CellResult r = RunCell(cell);
+  Print(cell, r);
+  ExpectStableAndSettled(r);
+}
+
+INSTANTIATE_TEST_SUITE_P(DefaultDesign, LatencyMismatchTest,
+                         ::testing::Combine(::testing::Values(0.0, 0.002), ::testing::Values(22.0, 150.0, 1070.0)),
+                         CellName);
+
+// Why: the design that ignores the delay (0 ms) against 2 ms at the stiffest setting rings at the
+// torque limit and never settles (measured: 2.9 % overshoot, still 14 mrad out after 1.2 s, 30 N m
+// peaks). Kept as a test so the README's claim stays true.
+TEST(LatencyUnawareTest, ADesignForNoDelayDoesNotSettleWithTwoMillisecondsAtTheStiffest) {
+  const Cell cell{0.002, 0.0, 1070.0};
+  const CellResult r = RunCell(cell, false);
+  Print(cell, r);
+  EXPECT_TRUE(r.settle_s < 0.0 || r.settle_s > 0.35 || r.overshoot > 0.02);
+}
+
+}  // namespace
+}  // namespace vsa
