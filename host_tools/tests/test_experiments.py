@@ -72,6 +72,13 @@ def test_fig6b_equilibrium_sweep_costs_under_a_tenth_of_the_deflected_one(experi
     assert e["equilibrium"]["hold"]["mean_drawn_W"] < 1e-3
     for case in ("equilibrium", "deflected"):
         assert abs(e[case]["hold"]["work_J"]) < 1e-5, case
+    # After the sweep, 2 s of holding the stiffness it ended on: less than the sweep's own energy in
+    # both cases (no kick at the hand-over; measured ~0.3 mJ against 27 and 530 mJ).
+    for case in ("equilibrium", "deflected"):
+        after = e[case]["after"]
+        assert after["duration_s"] == pytest.approx(2.0, abs=0.01), case
+        assert 0 <= after["drawn_J"] < e[case]["sweep"]["drawn_J"], case
+        assert abs(after["work_J"]) < 1e-5, case
     assert r["k_range_Nm_per_rad"][1] > 10 * r["k_range_Nm_per_rad"][0]
     # The CSV the plot was drawn from: the energy drawn over each sweep is results.json's, and the
     # commanded stiffness spans the range.

@@ -40,6 +40,7 @@ EXPERIMENTS = ("fig5", "fig6a", "fig6b")
 WALL_RAD = 0.3
 SCRIPT_START_S = 0.05  # the first command's firmware time
 RAMP_STEP_S = 0.01     # fig6a: the equilibrium's steps into the wall
+AFTER_SWEEP_HOLD_S = 2.0  # fig6b: the holding after each sweep
 DPI = 130
 
 
@@ -270,6 +271,7 @@ def fig6b(ctx: RunContext, deflection_rad: float = 0.03, k_min: float = 25.0) ->
     lim = limits.load(ctx.config)
     lim.check_stiffness(k_min)
     settle_s, hold_s = ctx.scale(1.5), ctx.scale(1.0)
+    after_s = AFTER_SWEEP_HOLD_S  # the holding after a sweep is the point, --quick or not
     # Slow enough that inertia and friction cost little (their energy falls with the speed): the
     # paper's point is what remains, at equilibrium nearly nothing. --quick shortens only the holds.
     period_s = max(lim.sweep_period_min_s, 8.0)
@@ -293,9 +295,9 @@ def fig6b(ctx: RunContext, deflection_rad: float = 0.03, k_min: float = 25.0) ->
                                                      "sweep_period_s": period_s}, f"{name}: sweep"))
         t_after = t_sweep + period_s
         steps.append(script.Step(t_after, "position", _pos(eq, k_min), f"{name}: hold"))
-        t = t_after + hold_s
+        t = t_after + after_s
         spans[name] = {"hold": (t_hold, t_hold + hold_s), "sweep": (t_sweep, t_sweep + period_s),
-                       "after": (t_after, t_after + hold_s)}
+                       "after": (t_after, t_after + after_s)}
     with ctx.session("fig6b", steps, t, wall_angle_rad=WALL_RAD) as s, SimProgress(t, "fig6b") as bar:
         results = _follow(s, steps, bar)
         refused = [r for r in results if r.refused]
@@ -339,6 +341,12 @@ def fig6b(ctx: RunContext, deflection_rad: float = 0.03, k_min: float = 25.0) ->
     if not eq_j < 0.1 * de_j:
         raise ExperimentFailed(f"fig6b: motor 2 energy of the sweep at equilibrium {eq_j:.4g} J is not << "
                                f"the deflected one {de_j:.4g} J (needs < 10 %)")
+    for name, e in energy.items():
+        # Holding the stiffness the sweep ended on costs copper loss at most, never a kick.
+        if not e["after"]["drawn_J"] < e["sweep"]["drawn_J"]:
+            raise ExperimentFailed(f"fig6b: {name}: motor 2 drew {e['after']['drawn_J']:.4g} J in the "
+                                   f"{e['after']['duration_s']:.1f} s of holding after the sweep, not less than the "
+                                   f"sweep's own {e['sweep']['drawn_J']:.4g} J")
     return result
 
 
