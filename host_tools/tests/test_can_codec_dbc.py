@@ -26,7 +26,8 @@ SAMPLES = 40
 SEED = 20261213
 
 # Our message names (the DBC's without "AxisN_") and their direction.
-HOST_TO_DRIVE = ["Set_Axis_State", "Set_Controller_Mode", "Set_Input_Torque", "Clear_Errors", "Estop"]
+HOST_TO_DRIVE = ["Set_Axis_State", "Set_Controller_Mode", "Set_Input_Torque", "Set_Limits", "Set_Input_Pos",
+                 "Set_Pos_Gain", "Set_Vel_Gains", "Clear_Errors", "Estop"]
 DRIVE_TO_HOST = ["Heartbeat", "Get_Error", "Get_Encoder_Estimates", "Get_Torques", "Get_Version"]
 MESSAGES = HOST_TO_DRIVE + DRIVE_TO_HOST
 
@@ -79,6 +80,9 @@ def random_value(rng, signal):
         return random_single(rng)
     if signal.choices and rng.random() < 0.5:
         return int(rng.choice(list(signal.choices.keys())))
+    if signal.is_signed:  # raw two's-complement counts (Set_Input_Pos's feed-forwards)
+        lo, hi = -(1 << (signal.length - 1)), (1 << (signal.length - 1)) - 1
+        return rng.choice([0, lo, hi, -1, rng.randint(lo, hi)])
     hi = (1 << signal.length) - 1
     return rng.choice([0, hi, rng.randint(0, hi)])
 
@@ -216,7 +220,19 @@ def test_what_the_master_sends_means_torque_control_in_closed_loop(db, codec):
         states = [str(v["Axis_Requested_State"]) for v in by_name[f"Axis{node}_Set_Axis_State"]]
         assert states == ["CLOSED_LOOP_CONTROL", "IDLE"]  # bring-up, then Stop
         assert all(v["Input_Torque"] == 0.0 for v in by_name[f"Axis{node}_Set_Input_Torque"])
+    # The drives' limits from the default actuator: speed limit / 2 pi, torque limit / torque constant.
+    (limits1,) = by_name["Axis1_Set_Limits"]
+    assert limits1["Velocity_Limit"] == pytest.approx(20.0 / (2 * math.pi), rel=1e-6)
+    assert limits1["Current_Limit"] == pytest.approx(30.0 / 2.0, rel=1e-6)
+    (limits2,) = by_name["Axis2_Set_Limits"]
+    assert limits2["Velocity_Limit"] == pytest.approx(600.0 / (2 * math.pi), rel=1e-6)
+    assert limits2["Current_Limit"] == pytest.approx(0.1 / 0.02, rel=1e-6)
+    # ... set before closed loop is requested
+    order = [name for name, _ in seen]
+    for node in (1, 2):
+        assert order.index(f"Axis{node}_Set_Limits") < order.index(f"Axis{node}_Set_Axis_State")
     assert "Axis3_Set_Axis_State" not in by_name  # the link encoder is never armed
+    assert "Axis3_Set_Limits" not in by_name
 
 
 # ---------------------------------------------------------------- candump_check (the vcan tier's checker)

@@ -60,6 +60,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Check<SetAxisState>(frame);
   Check<SetControllerMode>(frame);
   Check<SetInputTorque>(frame);
+  Check<SetLimits>(frame);
+  Check<SetInputPos>(frame);
+  Check<SetPosGain>(frame);
+  Check<SetVelGains>(frame);
   Check<ClearErrors>(frame);
   Check<Estop>(frame);
   for (std::uint8_t cmd = 0; cmd <= kCmdMask; ++cmd) {

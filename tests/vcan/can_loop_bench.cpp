@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "vsa_can_loop_bench: %s\n", load.error.c_str());
     return 2;
   }
-  vsa::SocketCanHal hal(iface, load.config);
+  vsa::SocketCanHal hal(iface, load.config, vsa::CanDriveSetup{});
   const char* reason = nullptr;
   if (!hal.Start(&reason)) {
     std::fprintf(stderr, "vsa_can_loop_bench: %s\n", reason);

@@ -41,7 +41,7 @@ class VcanDrivesTest : public ::testing::Test {
                                ConfigPath()},
                               kWaitS, &error))
         << error;
-    dut_ = std::make_unique<SocketCanHal>(kIface, config_);
+    dut_ = std::make_unique<SocketCanHal>(kIface, config_, CanDriveSetup{});
   }
   void TearDown() override {
     if (dut_) dut_->Stop();
@@ -109,7 +109,7 @@ TEST_F(VcanDrivesTest, BringUpWithoutDrivesFailsNamingTheNode) {
   Control("silence motor2");
   CanBusConfig quick = config_;
   quick.master.bringup_timeout_s = 1.0;
-  SocketCanHal dut(kIface, quick);
+  SocketCanHal dut(kIface, quick, CanDriveSetup{});
   const char* reason = nullptr;
   ASSERT_FALSE(dut.Start(&reason));
   EXPECT_NE(std::string(reason).find("node 2 (motor2): no heartbeat"), std::string::npos) << reason;

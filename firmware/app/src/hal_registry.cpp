@@ -28,7 +28,7 @@ std::unique_ptr<Hal> MakeCan(const HalArgs& args, std::string* error) {
     *error = "--hal can needs --can-config FILE (the CAN bus config)";
     return nullptr;
   }
-  return MakeSocketCanHal(args.iface, args.can_config, error);
+  return MakeSocketCanHal(args.iface, args.can_config, *args.config, error);
 }
 #endif
 

@@ -9,6 +9,17 @@ namespace {
 constexpr double kMaxCyclicRateHz = 1000.0;
 }  // namespace
 
+CanDriveSetup DriveSetupFor(const ActuatorConfig& actuator) {
+  constexpr double kTwoPi = 6.283185307179586;
+  const MotorConfig* motors[2] = {&actuator.motor1, &actuator.motor2};
+  CanDriveSetup setup;
+  for (int i = 0; i < 2; ++i) {
+    setup.vel_limit_rev_per_s[i] = static_cast<float>(motors[i]->speed_limit_rad_per_s / kTwoPi);
+    setup.current_limit_A[i] = static_cast<float>(motors[i]->torque_limit_Nm / motors[i]->torque_constant_Nm_per_A);
+  }
+  return setup;
+}
+
 ConfigError CheckConsistency(const CanBusConfig& c) {
   const int ids[3] = {c.nodes.motor1_node_id, c.nodes.motor2_node_id, c.nodes.link_node_id};
   const char* names[3] = {"nodes.motor1_node_id", "nodes.motor2_node_id", "nodes.link_node_id"};

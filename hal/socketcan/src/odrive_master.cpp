@@ -35,7 +35,7 @@ const char* CanNodeName(int index) {
   }
 }
 
-OdriveMaster::OdriveMaster(const CanBusConfig& config) : config_(config) {
+OdriveMaster::OdriveMaster(const CanBusConfig& config, const CanDriveSetup& setup) : config_(config), setup_(setup) {
   nodes_[kMotor1Node].node_id = static_cast<std::uint8_t>(config.nodes.motor1_node_id);
   nodes_[kMotor2Node].node_id = static_cast<std::uint8_t>(config.nodes.motor2_node_id);
   nodes_[kLinkNode].node_id = static_cast<std::uint8_t>(config.nodes.link_node_id);
@@ -120,6 +120,13 @@ void OdriveMaster::PushTorques(double motor1_torque_Nm, double motor2_torque_Nm,
 
 void OdriveMaster::RequestClosedLoop(std::uint64_t now_us, Frames* out) {
   for (const CanNodeView& n : nodes_) out->Push(odrive::Encode(n.node_id, odrive::ClearErrors{}));
+  // Limits first: a drive must never run without them (a host stall then costs bounded motion).
+  for (int i = 0; i < 2; ++i) {
+    const odrive::SetLimits limits{setup_.vel_limit_rev_per_s[i], setup_.current_limit_A[i]};
+    if (limits.velocity_limit_rev_per_s > 0.0f && limits.current_limit_A > 0.0f) {
+      out->Push(odrive::Encode(nodes_[i == 0 ? kMotor1Node : kMotor2Node].node_id, limits));
+    }
+  }
   const odrive::SetControllerMode mode{static_cast<std::uint32_t>(odrive::ControlMode::kTorque),
                                        static_cast<std::uint32_t>(odrive::InputMode::kPassthrough)};
   const odrive::SetAxisState closed_loop{static_cast<std::uint32_t>(AxisState::kClosedLoopControl)};

@@ -47,6 +47,8 @@ const char* CmdName(std::uint8_t cmd) {
     case Cmd::kGetBusVoltageCurrent: return "Get_Bus_Voltage_Current";
     case Cmd::kClearErrors: return "Clear_Errors";
     case Cmd::kSetAbsolutePosition: return "Set_Absolute_Position";
+    case Cmd::kSetPosGain: return "Set_Pos_Gain";
+    case Cmd::kSetVelGains: return "Set_Vel_Gains";
     case Cmd::kGetTorques: return "Get_Torques";
     case Cmd::kGetPowers: return "Get_Powers";
     case Cmd::kEnterDfuMode: return "Enter_DFU_Mode";

@@ -13,8 +13,8 @@ namespace {
 constexpr std::int64_t kBringupPollNs = 1000000;
 }  // namespace
 
-SocketCanHal::SocketCanHal(std::string iface, const CanBusConfig& config)
-    : iface_(std::move(iface)), config_(config), master_(config) {}
+SocketCanHal::SocketCanHal(std::string iface, const CanBusConfig& config, const CanDriveSetup& setup)
+    : iface_(std::move(iface)), config_(config), master_(config, setup) {}
 
 void SocketCanHal::Drain(std::uint64_t now_us) {
   CanFrame frame;
@@ -127,13 +127,13 @@ SocketCanHalStats SocketCanHal::stats() const {
 }
 
 std::unique_ptr<Hal> MakeSocketCanHal(const std::string& iface, const std::string& can_config_path,
-                                      std::string* error) {
+                                      const ActuatorConfig& actuator, std::string* error) {
   const CanBusConfigLoad load = LoadCanBusConfig(can_config_path);
   if (!load.ok) {
     *error = load.error;
     return nullptr;
   }
-  return std::make_unique<SocketCanHal>(iface, load.config);
+  return std::make_unique<SocketCanHal>(iface, load.config, DriveSetupFor(actuator));
 }
 
 }  // namespace vsa

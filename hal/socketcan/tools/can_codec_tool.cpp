@@ -8,7 +8,7 @@
 //   messages                               ->  the message names this codec knows, space separated
 //   tables                                 ->  {"Axis_State": {"0": "UNDEFINED", ...}, "Axis_Error": {...}}
 //   master-frames                          ->  the frames OdriveMaster sends at bring-up, then at Stop,
-//                                              one a line (default node ids)
+//                                              one a line (default node ids and actuator limits)
 // MESSAGE and Signal are the DBC's names without the "AxisN_" prefix (Heartbeat, Axis_Error, ...).
 // Unknown messages, signals or malformed values answer "error: ..." and the exit status is 1.
 
@@ -99,6 +99,24 @@ SignalSpec<M> U8(const char* name, std::uint8_t M::*field) {
           [=](const M& m) { return std::to_string(m.*field); }};
 }
 template <typename M>
+SignalSpec<M> I16(const char* name, std::int16_t M::*field) {
+  return {name,
+          [=](M& m, const std::string& t) {
+            std::size_t used = 0;
+            long v = 0;
+            try {
+              v = std::stol(t, &used, 0);
+            } catch (...) {
+              used = 0;
+            }
+            if (used != t.size() || t.empty() || v < -32768 || v > 32767) {
+              throw ToolError{std::string(name) + " must be an integer in [-32768, 32767], got '" + t + "'"};
+            }
+            m.*field = static_cast<std::int16_t>(v);
+          },
+          [=](const M& m) { return std::to_string(m.*field); }};
+}
+template <typename M>
 SignalSpec<M> Bit(const char* name, bool M::*field) {
   return {name, [=](M& m, const std::string& t) { m.*field = ParseUnsigned(t, 1u, name) != 0; },
           [=](const M& m) { return std::string(m.*field ? "1" : "0"); }};
@@ -184,6 +202,14 @@ std::vector<MessageSpec> Messages() {
       Spec<SetControllerMode>("Set_Controller_Mode", {U32("Control_Mode", &SetControllerMode::control_mode),
                                                       U32("Input_Mode", &SetControllerMode::input_mode)}),
       Spec<SetInputTorque>("Set_Input_Torque", {F32("Input_Torque", &SetInputTorque::torque_Nm)}),
+      Spec<SetLimits>("Set_Limits", {F32("Velocity_Limit", &SetLimits::velocity_limit_rev_per_s),
+                                      F32("Current_Limit", &SetLimits::current_limit_A)}),
+      Spec<SetInputPos>("Set_Input_Pos", {F32("Input_Pos", &SetInputPos::input_pos_rev),
+                                          I16("Vel_FF", &SetInputPos::vel_ff_counts),
+                                          I16("Torque_FF", &SetInputPos::torque_ff_counts)}),
+      Spec<SetPosGain>("Set_Pos_Gain", {F32("Pos_Gain", &SetPosGain::pos_gain)}),
+      Spec<SetVelGains>("Set_Vel_Gains", {F32("Vel_Gain", &SetVelGains::vel_gain),
+                                          F32("Vel_Integrator_Gain", &SetVelGains::vel_integrator_gain)}),
       Spec<ClearErrors>("Clear_Errors", {U8("Identify", &ClearErrors::identify)}),
       Spec<Estop>("Estop", {}),
   };
@@ -255,7 +281,16 @@ std::string Tables() {
 // What the master puts on the bus: bring-up (after heartbeats of every node), then Stop.
 std::string MasterFrames() {
   const CanBusConfig config;
-  OdriveMaster master(config);
+  // The default actuator's limits (host_tools/config/default_actuator.yaml): motor 1 20 rad/s and
+  // 30 N·m at 2 N·m/A, motor 2 600 rad/s and 0.1 N·m at 0.02 N·m/A.
+  ActuatorConfig actuator;
+  actuator.motor1.speed_limit_rad_per_s = 20.0;
+  actuator.motor1.torque_limit_Nm = 30.0;
+  actuator.motor1.torque_constant_Nm_per_A = 2.0;
+  actuator.motor2.speed_limit_rad_per_s = 600.0;
+  actuator.motor2.torque_limit_Nm = 0.1;
+  actuator.motor2.torque_constant_Nm_per_A = 0.02;
+  OdriveMaster master(config, DriveSetupFor(actuator));
   const std::uint8_t ids[3] = {static_cast<std::uint8_t>(config.nodes.motor1_node_id),
                                static_cast<std::uint8_t>(config.nodes.motor2_node_id),
                                static_cast<std::uint8_t>(config.nodes.link_node_id)};

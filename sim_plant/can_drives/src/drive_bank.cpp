@@ -70,8 +70,29 @@ sim::DriveInput DriveBank::Command() const {
   return command;
 }
 
+// The axes' bus-level state and the plant's drive models kept in step: limits from Set_Limits go
+// to the drive model; an error the model raised (overspeed) disarms its axis with those bits; an
+// axis that is not armed leaves its model clear for the next closed-loop request.
+void DriveBank::SyncDrives() {
+  constexpr double kTwoPi = 6.283185307179586;
+  for (int i = 0; i < 2; ++i) {
+    OdriveAxisEmulator& n = nodes_[i];
+    if (n.limits_received() != limits_applied_[i]) {
+      limits_applied_[i] = n.limits_received();
+      plant_->SetDriveLimits(i, static_cast<double>(n.limits().velocity_limit_rev_per_s) * kTwoPi,
+                             static_cast<double>(n.limits().current_limit_A));
+    }
+    if (!n.closed_loop()) plant_->ClearDriveErrors(i);
+  }
+}
+
 void DriveBank::StepPlant(double dt_s) {
+  SyncDrives();
   plant_->Step(dt_s, Command());
+  for (int i = 0; i < 2; ++i) {
+    const std::uint32_t error = plant_->DriveError(i);
+    if (error != 0 && nodes_[i].closed_loop()) nodes_[i].InjectError(error);
+  }
   const sim::SensorReadings fb = plant_->Sense();
   nodes_[0].SetMeasurement(fb.motor1, fb.motor1_torque_Nm);
   nodes_[1].SetMeasurement(fb.motor2, fb.motor2_torque_Nm);

@@ -107,7 +107,6 @@ int ParseArgs(int argc, char** argv, Options* o, std::string* usage, std::string
   return 0;
 }
 
-// The in-process plant, as the drives see it.
 // The in-process plant, as the drives see it, with the plant-level faults of a schedule.
 class PlantAdapter final : public DrivenPlant {
  public:
@@ -118,6 +117,11 @@ class PlantAdapter final : public DrivenPlant {
   }
   sim::SensorReadings Sense() override { return cycle_ > 0 ? faults_.Apply(cycle_, plant_->Sense()) : plant_->Sense(); }
   void SetCycle(std::int64_t cycle) override { cycle_ = cycle; }
+  void SetDriveLimits(int motor, double vel_limit_rad_per_s, double current_limit_A) override {
+    plant_->SetDriveLimits(motor, vel_limit_rad_per_s, current_limit_A);
+  }
+  std::uint32_t DriveError(int motor) const override { return plant_->drive_error(motor); }
+  void ClearDriveErrors(int motor) override { plant_->ClearDriveErrors(motor); }
 
  private:
   sim::Plant* plant_;

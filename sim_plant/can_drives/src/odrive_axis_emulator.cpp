@@ -25,7 +25,7 @@ OdriveAxisEmulator::OdriveAxisEmulator(std::uint8_t node_id, bool has_motor, con
     : node_id_(node_id),
       has_motor_(has_motor),
       heartbeat_period_us_(PeriodUs(drives.heartbeat_rate_hz)),
-      watchdog_us_(static_cast<std::uint64_t>(std::llround(drives.watchdog_timeout_s * 1e6))) {}
+      watchdog_(drives.watchdog_timeout_s) {}
 
 void OdriveAxisEmulator::Reset(std::uint64_t now_us) {
   state_ = AxisState::kIdle;
@@ -35,7 +35,7 @@ void OdriveAxisEmulator::Reset(std::uint64_t now_us) {
   active_errors_ = persistent_errors_;
   disarm_reason_ = persistent_errors_;
   input_torque_Nm_ = 0.0f;
-  last_feed_us_ = now_us;
+  watchdog_.Feed(now_us);
   next_heartbeat_us_ = now_us;
 }
 
@@ -118,7 +118,7 @@ bool OdriveAxisEmulator::OnFrame(const CanFrame& frame, std::uint64_t now_us, Dr
     case Cmd::kSetInputTorque: {
       odrive::SetInputTorque m;
       if (odrive::Decode(frame, &m) != DecodeStatus::kOk || !std::isfinite(m.torque_Nm)) return Ignore();
-      last_feed_us_ = now_us;
+      watchdog_.Feed(now_us);
       ++torque_inputs_;
       if (closed_loop()) input_torque_Nm_ = m.torque_Nm;
       return true;
@@ -128,7 +128,7 @@ bool OdriveAxisEmulator::OnFrame(const CanFrame& frame, std::uint64_t now_us, Dr
       if (odrive::Decode(frame, &m) != DecodeStatus::kOk) return Ignore();
       const bool was_closed = closed_loop();
       RequestState(m.requested_state);
-      if (!was_closed && closed_loop()) last_feed_us_ = now_us;  // entering closed loop arms the watchdog afresh
+      if (!was_closed && closed_loop()) watchdog_.Feed(now_us);  // entering closed loop arms the watchdog afresh
       return true;
     }
     case Cmd::kSetControllerMode: {
@@ -140,6 +140,16 @@ bool OdriveAxisEmulator::OnFrame(const CanFrame& frame, std::uint64_t now_us, Dr
       }
       control_mode_ = static_cast<odrive::ControlMode>(m.control_mode);
       input_mode_ = static_cast<odrive::InputMode>(m.input_mode);
+      return true;
+    }
+    case Cmd::kSetLimits: {
+      odrive::SetLimits m;
+      if (odrive::Decode(frame, &m) != DecodeStatus::kOk || !has_motor_ || !(m.velocity_limit_rev_per_s > 0.0f) ||
+          !(m.current_limit_A > 0.0f) || !std::isfinite(m.current_limit_A)) {
+        return Ignore();
+      }
+      limits_ = m;
+      ++limits_received_;
       return true;
     }
     case Cmd::kClearErrors: {
@@ -162,7 +172,7 @@ bool OdriveAxisEmulator::OnFrame(const CanFrame& frame, std::uint64_t now_us, Dr
 }
 
 void OdriveAxisEmulator::Tick(std::uint64_t now_us, DriveFrames* out) {
-  if (closed_loop() && now_us > last_feed_us_ && now_us - last_feed_us_ > watchdog_us_) {
+  if (closed_loop() && watchdog_.Expired(now_us)) {
     Disarm(odrive::kErrorWatchdogTimerExpired);
   }
   if (heartbeat_period_us_ != 0 && now_us >= next_heartbeat_us_) {
@@ -175,7 +185,7 @@ void OdriveAxisEmulator::Tick(std::uint64_t now_us, DriveFrames* out) {
 std::uint64_t OdriveAxisEmulator::NextDeadlineUs() const {
   std::uint64_t next = next_heartbeat_us_;
   if (closed_loop()) {
-    const std::uint64_t expiry = last_feed_us_ + watchdog_us_ + 1;
+    const std::uint64_t expiry = watchdog_.ExpiryUs();
     if (expiry < next) next = expiry;
   }
   return next;

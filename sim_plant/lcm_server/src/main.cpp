@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
   options.rate_hz = args.rate_hz > 0.0 ? args.rate_hz : actuator.config.control.rate_hz;
   options.state_rate_hz = args.state_rate_hz;
   options.duration_s = args.duration_s;
+  options.watchdog_timeout_s = sim.config.drives.watchdog_timeout_s;
   if (options.state_rate_hz > options.rate_hz) {
     return Fail("--state-rate-hz: must be at most the control rate " + std::to_string(options.rate_hz) + " Hz");
   }

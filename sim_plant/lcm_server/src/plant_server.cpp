@@ -34,7 +34,8 @@ PlantServer::PlantServer(lcm::LCM& lcm, sim::Plant& plant, const PlantServerOpti
       plant_(plant),
       options_(options),
       period_s_(1.0 / options.rate_hz),
-      state_decimation_(Decimation(options.rate_hz, options.state_rate_hz)) {
+      state_decimation_(Decimation(options.rate_hz, options.state_rate_hz)),
+      watchdog_(options.clock == Clock::kRealtime ? options.watchdog_timeout_s : 0.0) {
   if (options.faults != nullptr) plant_faults_.emplace(*options.faults);
 }
 
@@ -96,8 +97,20 @@ void PlantServer::Apply(const sim::DriveInput& input, std::int64_t cycle) {
     if (withheld) ++stats_.answers_withheld;
     StepAndPublish(1, applied, !withheld);
   } else {
+    watchdog_.Feed(PlantUs());
+    if (!input.enable) watchdog_tripped_ = false;  // disabled: the drives' errors clear
     held_ = input;
   }
+}
+
+std::uint64_t PlantServer::PlantUs() const {
+  return static_cast<std::uint64_t>(std::llround(plant_.state().time_s * 1e6));
+}
+
+void PlantServer::CheckWatchdog() {
+  if (watchdog_tripped_ || !held_.enable || !watchdog_.Expired(PlantUs())) return;
+  watchdog_tripped_ = true;
+  ++stats_.watchdog_trips;
 }
 
 bool PlantServer::Withheld(std::int64_t cycle) const {
@@ -136,6 +149,13 @@ void PlantServer::StepAndPublish(int periods, const sim::DriveInput& input, bool
     ApplyTransportFaults(stats_.last_cycle, enable_requested_, &feedback);
   } else {
     feedback = sim::ToFeedback(readings);
+  }
+  // The drives' own errors: overspeed (the drive model), the watchdog (this front end's).
+  for (int m = 0; m < 2; ++m) {
+    const std::uint32_t error = plant_.drive_error(m) | (watchdog_tripped_ ? sim::kDriveErrorWatchdogTimerExpired : 0u);
+    if (error == 0) continue;
+    feedback.drive_error[m] |= error;
+    feedback.health |= kHealthDriveFault;
   }
   const vsa_lcm::plant_feedback_t message = lcm_bridge::ToLcm(feedback, stats_.last_cycle);
   feedback_size_ = message.encode(feedback_bytes_.data(), 0, static_cast<int>(feedback_bytes_.size()));
@@ -200,7 +220,10 @@ void PlantServer::RunRealtime(const std::atomic<bool>& stop) {
     stats_.overruns += static_cast<std::uint64_t>(due - 1);
     const int periods = static_cast<int>(std::min<std::int64_t>(due, kMaxCatchUp));
     stats_.dropped_periods += static_cast<std::uint64_t>(due - periods);
-    StepAndPublish(periods, held_);
+    CheckWatchdog();
+    sim::DriveInput input = held_;
+    if (watchdog_tripped_) input.enable = false;
+    StepAndPublish(periods, input);
     next_ns += due * period_ns;
   }
 }

@@ -8,6 +8,18 @@
 namespace vsa::sim {
 namespace {
 enum Index { kQm1 = 0, kDqm1, kQm2, kDqm2, kQl, kDql };
+
+// One drive as configured: the actuator's limits, the sim's gains and timing.
+DriveModelConfig DriveFor(const MotorConfig& motor, const DriveSimConfig& drives, double vel_gain_Nm_per_rad_per_s) {
+  DriveModelConfig c;
+  c.torque_limit_Nm = motor.torque_limit_Nm;
+  c.vel_limit_rad_per_s = motor.speed_limit_rad_per_s;
+  c.vel_gain_Nm_per_rad_per_s = vel_gain_Nm_per_rad_per_s;
+  c.vel_limit_tolerance = drives.vel_limit_tolerance;
+  c.lag_s = drives.lag_s;
+  c.controller_rate_hz = drives.controller_rate_hz;
+  return c;
+}
 }  // namespace
 
 Plant::Plant(const ActuatorConfig& actuator, const PlantSimConfig& sim, const PlantSpring& spring)
@@ -33,8 +45,9 @@ Plant::Plant(const ActuatorConfig& actuator, const PlantSimConfig& sim, const Pl
       link_stop_Nm_per_rad_(sim.mechanism.link_stop_stiffness_Nm_per_rad),
       link_stop_Nms_per_rad_(sim.mechanism.link_stop_damping_Nms_per_rad),
       substep_hz_(sim.integrator.substep_hz),
-      drive1_(actuator.motor1.torque_limit_Nm, sim.drives.lag_s),
-      drive2_(actuator.motor2.torque_limit_Nm, sim.drives.lag_s),
+      torque_constant_Nm_per_A_{actuator.motor1.torque_constant_Nm_per_A, actuator.motor2.torque_constant_Nm_per_A},
+      drive1_(DriveFor(actuator.motor1, sim.drives, sim.drives.motor1_vel_gain_Nm_per_rad_per_s)),
+      drive2_(DriveFor(actuator.motor2, sim.drives, sim.drives.motor2_vel_gain_Nm_per_rad_per_s)),
       environment_(sim.environment),
       sensors_(actuator.encoders, sim.sensors, sim.integrator.substep_hz) {
   Reset(sim.initial);
@@ -121,8 +134,8 @@ Plant::Vector6 Plant::Derivative(double t_s, const Vector6& x, double tau_m1_Nm,
 }
 
 void Plant::Substep(double h_s) {
-  const DriveStages m1 = drive1_.Advance();
-  const DriveStages m2 = drive2_.Advance();
+  const DriveStages m1 = drive1_.Advance(x_[kQm1], x_[kDqm1]);
+  const DriveStages m2 = drive2_.Advance(x_[kQm2], x_[kDqm2]);
   const double half = 0.5 * h_s;
   const Vector6 k1 = Derivative(time_s_, x_, m1.start_Nm, m2.start_Nm, nullptr);
   const Vector6 k2 = Derivative(time_s_ + half, x_ + half * k1, m1.mid_Nm, m2.mid_Nm, nullptr);
@@ -157,12 +170,37 @@ void Plant::Step(double dt_s, const DriveInput& command) {
     clock_substeps_ = 0;
   }
   drive1_.Command(command.motor1_torque_Nm, command.enable);
-  drive2_.Command(command.motor2_torque_Nm, command.enable);
+  if (command.motor2_mode == DriveMode::kPosition) {
+    drive2_.CommandPosition(command.motor2_pos_rad, command.motor2_vel_ff_rad_per_s, command.motor2_torque_Nm,
+                            command.enable);
+  } else {
+    drive2_.Command(command.motor2_torque_Nm, command.enable);
+  }
   for (int i = 0; i < static_cast<int>(n); ++i) Substep(h_s);
   Publish();
 }
 
 SensorReadings Plant::Sense() { return sensors_.Sense(); }
+
+TorqueDrive& Plant::mutable_drive(int motor) { return motor == 0 ? drive1_ : drive2_; }
+const TorqueDrive& Plant::drive(int motor) const { return motor == 0 ? drive1_ : drive2_; }
+
+void Plant::SetDriveLimits(int motor, double vel_limit_rad_per_s, double current_limit_A) {
+  if (motor != 0 && motor != 1) return;
+  mutable_drive(motor).SetLimits(vel_limit_rad_per_s, current_limit_A * torque_constant_Nm_per_A_[motor]);
+}
+
+void Plant::SetDriveGains(int motor, double pos_gain_per_s, double vel_gain_Nm_per_rad_per_s,
+                          double vel_integrator_gain_Nm_per_rad) {
+  if (motor != 0 && motor != 1) return;
+  mutable_drive(motor).SetGains(pos_gain_per_s, vel_gain_Nm_per_rad_per_s, vel_integrator_gain_Nm_per_rad);
+}
+
+std::uint32_t Plant::drive_error(int motor) const { return motor == 0 || motor == 1 ? drive(motor).error() : 0u; }
+
+void Plant::ClearDriveErrors(int motor) {
+  if (motor == 0 || motor == 1) mutable_drive(motor).ClearErrors();
+}
 
 void Plant::SetDisturbance(const PlantDisturbance& disturbance) {
   if (disturbance.screw_jammed && !disturbance_.screw_jammed) jam_q_m2_rad_ = x_[kQm2];

@@ -47,7 +47,7 @@ TEST(CanSocketTest, OpeningAMissingInterfaceFailsWithAClearReason) {
 
 TEST(CanSocketTest, TheHalReportsAFailedStartAndStopsQuietly) {
   const CanBusConfig config;
-  SocketCanHal dut("vsa_none0", config);
+  SocketCanHal dut("vsa_none0", config, CanDriveSetup{});
   const char* reason = nullptr;
   EXPECT_FALSE(dut.Start(&reason));
   ASSERT_NE(reason, nullptr);
@@ -58,10 +58,10 @@ TEST(CanSocketTest, TheHalReportsAFailedStartAndStopsQuietly) {
 
 TEST(CanSocketTest, TheFactoryRefusesABadConfigFile) {
   std::string error;
-  EXPECT_EQ(MakeSocketCanHal("vcan0", "no/such.yaml", &error), nullptr);
+  EXPECT_EQ(MakeSocketCanHal("vcan0", "no/such.yaml", ActuatorConfig{}, &error), nullptr);
   EXPECT_NE(error.find("no/such.yaml"), std::string::npos) << error;
   error.clear();
-  EXPECT_NE(MakeSocketCanHal("vcan0", std::string(VSA_SOURCE_DIR) + "/host_tools/config/can_bus.yaml", &error), nullptr)
+  EXPECT_NE(MakeSocketCanHal("vcan0", std::string(VSA_SOURCE_DIR) + "/host_tools/config/can_bus.yaml", ActuatorConfig{}, &error), nullptr)
       << error;
 }
 

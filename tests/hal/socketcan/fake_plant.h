@@ -28,7 +28,19 @@ class FakePlant final : public DrivenPlant {
     return fb;
   }
 
+  void SetDriveLimits(int motor, double vel_limit_rad_per_s, double current_limit_A) override {
+    vel_limit_rad_per_s_set[motor] = vel_limit_rad_per_s;
+    current_limit_A_set[motor] = current_limit_A;
+    ++limits_set[motor];
+  }
+  std::uint32_t DriveError(int motor) const override { return drive_error[motor]; }
+  void ClearDriveErrors(int motor) override { drive_error[motor] = 0; }
+
   sim::DriveInput last_command;
+  int limits_set[2] = {0, 0};
+  double vel_limit_rad_per_s_set[2] = {0.0, 0.0};
+  double current_limit_A_set[2] = {0.0, 0.0};
+  std::uint32_t drive_error[2] = {0, 0};  ///< what the drive models report (set by a test)
   int steps = 0;
   double time_s = 0.0;
   double q1 = 0.25, v1 = 0.0, q2 = -1.5, v2 = 0.0;

@@ -17,8 +17,8 @@ namespace vsa::testing_can {
 class InProcessBus {
  public:
   explicit InProcessBus(const CanBusConfig& config, DriveTiming timing = DriveTiming::kLockstep,
-                        double step_s = 0.001)
-      : config_(config), master(config), bank(config, timing, step_s, &plant) {
+                        double step_s = 0.001, const CanDriveSetup& setup = {})
+      : config_(config), master(config, setup), bank(config, timing, step_s, &plant) {
     bank.Reset(now_us);
   }
 

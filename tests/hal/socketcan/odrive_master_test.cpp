@@ -52,6 +52,54 @@ class OdriveMasterTest : public ::testing::Test {
   InProcessBus dut_{config_};
 };
 
+TEST(OdriveMasterLimitsTest, BringUpSetsEachMotorsLimitsFromTheActuatorBeforeClosedLoop) {
+  ActuatorConfig actuator;
+  actuator.motor1 = {0.01, 0.05, 30.0, 20.0, 2.0, 0.5};   // torque 30 N·m, 20 rad/s, 2 N·m/A
+  actuator.motor2 = {5e-6, 2e-6, 0.1, 600.0, 0.02, 1.0};  // 0.1 N·m, 600 rad/s, 0.02 N·m/A
+  const CanDriveSetup setup = DriveSetupFor(actuator);
+  EXPECT_FLOAT_EQ(setup.vel_limit_rev_per_s[0], static_cast<float>(20.0 / kTwoPi));
+  EXPECT_FLOAT_EQ(setup.current_limit_A[0], 15.0f);
+  EXPECT_FLOAT_EQ(setup.vel_limit_rev_per_s[1], static_cast<float>(600.0 / kTwoPi));
+  EXPECT_FLOAT_EQ(setup.current_limit_A[1], 5.0f);
+  const CanBusConfig config;
+  InProcessBus bus(config, DriveTiming::kLockstep, 0.001, setup);
+  ASSERT_EQ(bus.BringUp(), Status::kDone) << bus.master.bringup_failure();
+  for (int i = 0; i < 2; ++i) {
+    const std::uint8_t node = static_cast<std::uint8_t>(i + 1);
+    const std::uint32_t limits_id = odrive::MakeId(node, odrive::Cmd::kSetLimits);
+    const std::uint32_t state_id = odrive::MakeId(node, odrive::Cmd::kSetAxisState);
+    int limits_at = -1, state_at = -1;
+    for (int k = 0; k < static_cast<int>(bus.sent_by_master.size()); ++k) {
+      if (bus.sent_by_master[k].id == limits_id && limits_at < 0) limits_at = k;
+      if (bus.sent_by_master[k].id == state_id && state_at < 0) state_at = k;
+    }
+    ASSERT_GE(limits_at, 0) << "no Set_Limits to node " << int{node};
+    EXPECT_LT(limits_at, state_at) << "limits must be set before closed loop is requested";
+    // The emulator passed them to the drive model, in the shaft's units.
+    EXPECT_EQ(bus.plant.limits_set[i], 1);
+    EXPECT_NEAR(bus.plant.vel_limit_rad_per_s_set[i], i == 0 ? 20.0 : 600.0, 1e-4);
+    EXPECT_NEAR(bus.plant.current_limit_A_set[i], i == 0 ? 15.0 : 5.0, 1e-6);
+  }
+  EXPECT_EQ(CountSent(bus, odrive::MakeId(3, odrive::Cmd::kSetLimits)), 0);  // the link encoder has no motor
+}
+
+TEST(OdriveMasterLimitsTest, ADriveModelsOverspeedDisarmsItsAxisAndTheMasterReportsIt) {
+  const CanBusConfig config;
+  InProcessBus bus(config);
+  ASSERT_EQ(bus.BringUp(), Status::kDone) << bus.master.bringup_failure();
+  bus.Cycle(Enabled());
+  bus.plant.drive_error[1] = 0x8000u;  // VELOCITY_LIMIT_VIOLATION in motor 2's drive model
+  bus.Cycle(Enabled());
+  EXPECT_FALSE(bus.bank.node(kMotor2Node).closed_loop());
+  EXPECT_EQ(bus.bank.node(kMotor2Node).axis_error(), 0x8000u);
+  EXPECT_TRUE(bus.bank.node(kMotor1Node).closed_loop());
+  Feedback fb;
+  for (int i = 0; i < 200 && (fb.health & kHealthDriveFault) == 0; ++i) fb = bus.Cycle(Enabled());
+  EXPECT_EQ(bus.plant.drive_error[1], 0u);  // the axis holds the error now; the model is clear for re-arming
+  EXPECT_NE(fb.health & kHealthDriveFault, 0u);
+  EXPECT_EQ(fb.drive_error[kMotor2Node], 0x8000u);
+}
+
 TEST_F(OdriveMasterTest, BringUpClearsErrorsSetsTorqueModeAndVerifiesClosedLoop) {
   BringUp();
   EXPECT_TRUE(dut_.bank.node(kMotor1Node).closed_loop());

@@ -204,6 +204,9 @@ TEST_F(PlantTest, ComesToRestAgainstAWallWhereSpringAndWallBalance) {
 }
 
 TEST_F(PlantTest, DrivesSaturateAndLag) {
+  // Saturation and lag alone: no torque-mode velocity roll-off (motor 1 nears its 20 rad/s in 5 ms).
+  sim_.drives.motor1_vel_gain_Nm_per_rad_per_s = 0.0;
+  sim_.drives.motor2_vel_gain_Nm_per_rad_per_s = 0.0;
   Make();
   const DriveInput hard{100.0, -1.0, true};
   dut_->Step(sim_.drives.lag_s, hard);  // one time constant
@@ -216,6 +219,43 @@ TEST_F(PlantTest, DrivesSaturateAndLag) {
   dut_->Step(kSubstep_s, DriveInput{100.0, -1.0, false});
   EXPECT_EQ(dut_->state().motor1_torque_Nm, 0.0);
   EXPECT_EQ(dut_->state().motor2_torque_Nm, 0.0);
+}
+
+TEST_F(PlantTest, TheDrivesHoldTheSpeedLimitsUnderFullTorque) {
+  // Full torque on both motors for 0.1 s: motor 1 would reach 300 rad/s, motor 2 (0.1 N·m on
+  // 5e-6 kg·m²) 2000 rad/s. The drives' torque-mode velocity limit holds each at its actuator speed
+  // limit (20 and 600 rad/s), short of the drives' overspeed error and the firmware's (1.2 times).
+  Make();
+  Start(0.015, 0.0, 0.0);  // the roller at the clamp end: 40 mm of travel ahead at 1.9 m/s
+  double m1_max = 0.0, m2_max = 0.0;
+  for (int i = 0; i < 100; ++i) {
+    dut_->Step(1e-3, DriveInput{30.0, 0.1, true});
+    m1_max = std::max(m1_max, dut_->state().dq_m1_rad_per_s);
+    m2_max = std::max(m2_max, dut_->state().dq_m2_rad_per_s);
+    if (dut_->state().x_r_m > 0.05) break;
+  }
+  // The roll-off is proportional: an outside torque (here the link dragging motor 1 through the
+  // spring) pushes a little past the limit, by that torque / vel_gain, as on an ODrive.
+  EXPECT_GT(m1_max, 0.95 * 20.0);
+  EXPECT_LE(m1_max, 20.0 * 1.05);
+  EXPECT_GT(m2_max, 0.95 * 600.0);
+  EXPECT_LE(m2_max, 600.0 * 1.001);
+  EXPECT_EQ(dut_->drive_error(0), 0u);
+  EXPECT_EQ(dut_->drive_error(1), 0u);
+  // Lowering the limit below the speed it runs at trips the overspeed error (past 1.2 * 10 rad/s).
+  dut_->SetDriveLimits(0, 10.0, 2.0);
+  dut_->Step(1e-3, DriveInput{30.0, 0.0, true});
+  EXPECT_EQ(dut_->drive_error(0), kDriveErrorVelocityLimitViolation);
+  // From rest, Set_Limits (as the CAN master sends them) of 2 A are 4 N·m on motor 1.
+  Start(0.035, 0.0, 0.0);
+  EXPECT_DOUBLE_EQ(dut_->drive(0).config().torque_limit_Nm, 4.0);
+  double applied_max = 0.0;
+  for (int i = 0; i < 50; ++i) {
+    dut_->Step(1e-3, DriveInput{-30.0, 0.0, true});
+    applied_max = std::max(applied_max, std::abs(dut_->state().motor1_torque_Nm));
+  }
+  EXPECT_LE(applied_max, 4.0 + 1e-9);
+  EXPECT_GT(applied_max, 3.9);
 }
 
 TEST_F(PlantTest, EndStopsHoldTheRollerInsideItsTravel) {

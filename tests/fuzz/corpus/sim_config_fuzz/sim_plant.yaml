@@ -5,6 +5,11 @@ integrator:
   substep_hz: 10000.0                  # fixed-step RK4 substeps per simulated second
 drives:
   lag_s: 0.0002                        # first-order current-loop lag of both drives; 0 = none
+  controller_rate_hz: 8000.0           # drive controller updates per second (ODrive: 8 kHz); 0 = every substep
+  vel_limit_tolerance: 1.2             # overspeed error past this times the velocity limit; 0 = off
+  motor1_vel_gain_Nm_per_rad_per_s: 5.0   # vel_gain: the torque-mode velocity limit's roll-off
+  motor2_vel_gain_Nm_per_rad_per_s: 0.002
+  watchdog_timeout_s: 0.1              # LCM, real time: no motor command this long -> drives idle; 0 = off
 sensors:
   seed: 1                              # of the Gaussian noise (an integer >= 1)
   position_noise_counts: 0.0           # std added before quantisation, in encoder counts

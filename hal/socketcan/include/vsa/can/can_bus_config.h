@@ -65,6 +65,19 @@ struct CanBusConfig {
   }
 };
 
+/// What the master configures in each motor's drive at bring-up, in the drive's units (CAN Simple
+/// Set_Limits): index 0 motor 1 (at the gearbox output), 1 motor 2 (the ball-screw shaft). Zero
+/// limits: none sent (the drive keeps its own).
+struct CanDriveSetup {
+  float vel_limit_rev_per_s[2] = {0.0f, 0.0f};  ///< controller.config.vel_limit
+  float current_limit_A[2] = {0.0f, 0.0f};      ///< motor.config.current_lim
+};
+
+/// The drive setup an actuator asks for: each motor's speed limit as the velocity limit, its torque
+/// limit through its torque constant as the current limit (both referred as the drive sees the
+/// shaft: motor 1 at the gearbox output, where the actuator config states its torque constant).
+CanDriveSetup DriveSetupFor(const ActuatorConfig& actuator);
+
 /// Cross-field checks (distinct node ids, timeouts longer than the periods they watch, ...).
 ConfigError CheckConsistency(const CanBusConfig& config);
 

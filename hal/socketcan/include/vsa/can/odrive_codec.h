@@ -184,6 +184,87 @@ struct SetInputTorque {
   void Unpack(const std::uint8_t* d) { torque_Nm = codec_detail::GetF32(d); }
 };
 
+/// Set_Limits: the axis' velocity limit [rev/s] and current limit [A] (controller.config.vel_limit,
+/// motor.config.current_lim). The master sends it to every motor at bring-up.
+struct SetLimits {
+  static constexpr Cmd kCmd = Cmd::kSetLimits;
+  static constexpr std::uint8_t kLen = 8;
+  float velocity_limit_rev_per_s = 0.0f;
+  float current_limit_A = 0.0f;
+
+  void Pack(std::uint8_t* d) const {
+    codec_detail::PutF32(d, velocity_limit_rev_per_s);
+    codec_detail::PutF32(d + 4, current_limit_A);
+  }
+  void Unpack(const std::uint8_t* d) {
+    velocity_limit_rev_per_s = codec_detail::GetF32(d);
+    current_limit_A = codec_detail::GetF32(d + 4);
+  }
+};
+
+/// Set_Input_Pos: position [rev] with velocity and torque feed-forward as signed 16-bit counts.
+/// The counts' scales are the axis' can.input_vel_scale and can.input_torque_scale (counts per
+/// rev/s and per N·m; the DBC's defaults are 1000 and 1000): see ToFeedForwardCounts.
+struct SetInputPos {
+  static constexpr Cmd kCmd = Cmd::kSetInputPos;
+  static constexpr std::uint8_t kLen = 8;
+  float input_pos_rev = 0.0f;
+  std::int16_t vel_ff_counts = 0;
+  std::int16_t torque_ff_counts = 0;
+
+  void Pack(std::uint8_t* d) const {
+    codec_detail::PutF32(d, input_pos_rev);
+    const auto v = static_cast<std::uint16_t>(vel_ff_counts);
+    const auto t = static_cast<std::uint16_t>(torque_ff_counts);
+    d[4] = static_cast<std::uint8_t>(v);
+    d[5] = static_cast<std::uint8_t>(v >> 8);
+    d[6] = static_cast<std::uint8_t>(t);
+    d[7] = static_cast<std::uint8_t>(t >> 8);
+  }
+  void Unpack(const std::uint8_t* d) {
+    input_pos_rev = codec_detail::GetF32(d);
+    vel_ff_counts = static_cast<std::int16_t>(static_cast<std::uint16_t>(d[4] | d[5] << 8));
+    torque_ff_counts = static_cast<std::int16_t>(static_cast<std::uint16_t>(d[6] | d[7] << 8));
+  }
+};
+
+/// A feed-forward value as Set_Input_Pos counts at `counts_per_unit`: rounded, saturated at the
+/// int16 range; a non-finite value is 0.
+inline std::int16_t ToFeedForwardCounts(double value, double counts_per_unit) {
+  const double c = value * counts_per_unit;
+  if (!(c == c) || c - c != 0.0) return 0;
+  if (c >= 32767.0) return 32767;
+  if (c <= -32768.0) return -32768;
+  return static_cast<std::int16_t>(c >= 0.0 ? c + 0.5 : c - 0.5);
+}
+
+/// Set_Pos_Gain: controller.config.pos_gain [(rev/s) / rev].
+struct SetPosGain {
+  static constexpr Cmd kCmd = Cmd::kSetPosGain;
+  static constexpr std::uint8_t kLen = 8;
+  float pos_gain = 0.0f;
+
+  void Pack(std::uint8_t* d) const { codec_detail::PutF32(d, pos_gain); }
+  void Unpack(const std::uint8_t* d) { pos_gain = codec_detail::GetF32(d); }
+};
+
+/// Set_Vel_Gains: controller.config.vel_gain [N·m / (rev/s)] and vel_integrator_gain [N·m / rev].
+struct SetVelGains {
+  static constexpr Cmd kCmd = Cmd::kSetVelGains;
+  static constexpr std::uint8_t kLen = 8;
+  float vel_gain = 0.0f;
+  float vel_integrator_gain = 0.0f;
+
+  void Pack(std::uint8_t* d) const {
+    codec_detail::PutF32(d, vel_gain);
+    codec_detail::PutF32(d + 4, vel_integrator_gain);
+  }
+  void Unpack(const std::uint8_t* d) {
+    vel_gain = codec_detail::GetF32(d);
+    vel_integrator_gain = codec_detail::GetF32(d + 4);
+  }
+};
+
 /// Clear_Errors: clears active errors and the disarm reason (Identify blinks the LED).
 struct ClearErrors {
   static constexpr Cmd kCmd = Cmd::kClearErrors;

@@ -40,7 +40,8 @@ struct CanNodeView {
 /// States, as the interface sees them:
 ///  - after construction: listening; frames are recorded, nothing is sent;
 ///  - bring-up (BeginBringup/StepBringup): waits for heartbeats of all three nodes, clears their
-///    errors, sets the motors to torque control with passthrough input, requests closed loop and
+///    errors, sets the motors' limits (Set_Limits, from the actuator config) and torque control with
+///    passthrough input, requests closed loop and
 ///    verifies it from heartbeats sent after the request; bounded by master.bringup_timeout_s;
 ///  - running (Command/Fill): one Set_Input_Torque per motor each cycle; `enable` rising clears
 ///    errors, requests closed loop again and asks for heartbeats (RTR); falling requests idle.
@@ -50,13 +51,14 @@ struct CanNodeView {
 ///    cleared errors) are superseded: drive_error shows what the drives report after it.
 class OdriveMaster {
  public:
-  static constexpr int kMaxFramesPerStep = 16;
+  static constexpr int kMaxFramesPerStep = 24;
   using Frames = CanFrameList<kMaxFramesPerStep>;
 
   enum class BringupStatus : std::uint8_t { kRunning, kDone, kFailed };
 
-  /// `config` must pass CheckConsistency.
-  explicit OdriveMaster(const CanBusConfig& config);
+  /// `config` must pass CheckConsistency. `setup`: the limits sent to each motor (Set_Limits) with
+  /// every closed-loop request, bring-up included.
+  explicit OdriveMaster(const CanBusConfig& config, const CanDriveSetup& setup = {});
 
   /// Records one received frame (any identifier). Frames that are not a drive -> host message of
   /// one of our nodes with the DBC's length, and estimates or torques that are not finite, are
@@ -102,6 +104,7 @@ class OdriveMaster {
   bool Expired(std::uint64_t since_us, std::uint64_t now_us, double timeout_s) const;
 
   CanBusConfig config_;
+  CanDriveSetup setup_;
   CanNodeView nodes_[kCanNodeCount];
   std::uint32_t frames_ignored_ = 0;
   std::uint32_t frames_accepted_ = 0;

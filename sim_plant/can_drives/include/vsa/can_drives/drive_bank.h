@@ -25,6 +25,11 @@ class DrivenPlant {
   virtual sim::SensorReadings Sense() = 0;
   /// The control cycle the next Step belongs to (faults on purpose are keyed to it).
   virtual void SetCycle(std::int64_t /*cycle*/) {}
+  /// The drive model of motor 0 or 1 (sim::TorqueDrive): limits from the bus (Set_Limits), its
+  /// errors (overspeed), and clearing them when the axis is disarmed.
+  virtual void SetDriveLimits(int /*motor*/, double /*vel_limit_rad_per_s*/, double /*current_limit_A*/) {}
+  virtual std::uint32_t DriveError(int /*motor*/) const { return 0; }
+  virtual void ClearDriveErrors(int /*motor*/) {}
 };
 
 /// How the plant advances.
@@ -96,6 +101,8 @@ class DriveBank {
   OdriveAxisEmulator nodes_[kNodes];
   bool silent_[kNodes] = {false, false, false};
   std::uint32_t torque_inputs_at_step_[kNodes] = {0, 0, 0};
+  std::uint32_t limits_applied_[kNodes] = {0, 0, 0};
+  void SyncDrives();
 
   std::uint64_t next_tick_us_ = 0;
   std::uint64_t next_encoder_us_ = 0;

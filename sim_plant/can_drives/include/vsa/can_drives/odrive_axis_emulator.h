@@ -10,6 +10,7 @@
 #include "vsa/can/can_frame.h"
 #include "vsa/can/odrive_codec.h"
 #include "vsa/sim/plant_io.h"
+#include "vsa/sim/torque_drive.h"
 
 namespace vsa {
 
@@ -26,6 +27,8 @@ using DriveFrames = CanFrameList<32>;
 ///    request is refused: the axis stays idle with the active errors, or BAD_CONFIG, in
 ///    disarm_reason and Procedure_Result INVALID_STATE.
 /// Heartbeat Axis_Error is active_errors | disarm_reason; Clear_Errors clears both.
+/// Set_Limits (finite, positive values; others ignored) is kept for the drive model (limits()),
+/// which the bank applies to the plant's drive.
 /// Calibration requests (FULL_CALIBRATION_SEQUENCE, MOTOR_CALIBRATION, ENCODER_OFFSET_CALIBRATION)
 /// succeed at once (the emulated axis is calibrated). RTR requests for Heartbeat, Get_Error,
 /// Get_Encoder_Estimates, Get_Torques and Get_Version are answered. Anything else (other
@@ -67,6 +70,9 @@ class OdriveAxisEmulator {
   /// Set_Input_Torque frames accepted (cumulative): the lockstep front end pairs them.
   std::uint32_t torque_inputs() const { return torque_inputs_; }
   std::uint32_t frames_ignored() const { return frames_ignored_; }
+  /// The latest Set_Limits (zero until one arrives) and how many were accepted (cumulative).
+  const odrive::SetLimits& limits() const { return limits_; }
+  std::uint32_t limits_received() const { return limits_received_; }
 
  private:
   odrive::Heartbeat MakeHeartbeat() const;
@@ -78,7 +84,7 @@ class OdriveAxisEmulator {
   std::uint8_t node_id_;
   bool has_motor_;
   std::uint64_t heartbeat_period_us_;
-  std::uint64_t watchdog_us_;
+  sim::DriveWatchdog watchdog_;
 
   odrive::AxisState state_ = odrive::AxisState::kIdle;
   odrive::ControlMode control_mode_ = odrive::ControlMode::kPosition;
@@ -88,12 +94,13 @@ class OdriveAxisEmulator {
   std::uint32_t disarm_reason_ = 0;
   std::uint32_t persistent_errors_ = 0;
   float input_torque_Nm_ = 0.0f;
-  std::uint64_t last_feed_us_ = 0;
   std::uint64_t next_heartbeat_us_ = 0;
   sim::ShaftReading measurement_;
   double applied_torque_Nm_ = 0.0;
   std::uint32_t torque_inputs_ = 0;
   std::uint32_t frames_ignored_ = 0;
+  odrive::SetLimits limits_;
+  std::uint32_t limits_received_ = 0;
 };
 
 }  // namespace vsa

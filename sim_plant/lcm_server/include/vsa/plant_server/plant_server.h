@@ -29,6 +29,10 @@ struct PlantServerOptions {
   double beacon_period_s = 0.05;  ///< lockstep: while no command comes, the last feedback is re-sent
                                   ///< this often (how a firmware that starts later finds the plant)
   double duration_s = 0.0;        ///< Run returns once plant time reaches this; 0: only on stop
+  /// Real time: the drives' watchdog (sim drives.watchdog_timeout_s). No motor command for this
+  /// long while enabled and both drives idle, reporting WATCHDOG_TIMER_EXPIRED in drive_error,
+  /// until a command with enable false arrives. 0: off. Lockstep: plant time waits for commands.
+  double watchdog_timeout_s = 0.0;
   /// Lockstep: faults on purpose, keyed to the command's cycle (borrowed; null: none). The
   /// plant-level ones through sim::PlantFaults; death, silence, dropped answers, axis errors and
   /// a refused closed loop here (the sim wire's health bits and drive errors).
@@ -49,6 +53,7 @@ struct PlantServerStats {
   std::int64_t last_cycle = 0;      ///< cycle of the last motor command applied
   double lateness_max_s = 0.0;      ///< real time: worst wake-up lateness
   std::uint64_t answers_withheld = 0;  ///< faults: answers not sent (silent, dropped)
+  std::uint64_t watchdog_trips = 0;    ///< real time: the drives' watchdog expired
   bool dead = false;                ///< faults: death reached; Run returns
 };
 
@@ -106,6 +111,10 @@ class PlantServer {
   PlantServerStats stats_;
   std::optional<sim::PlantFaults> plant_faults_;
   bool enable_requested_ = false;  // faults: the firmware asked for the drives this cycle
+  sim::DriveWatchdog watchdog_;
+  bool watchdog_tripped_ = false;  // real time: drives idle until a command disables them
+  std::uint64_t PlantUs() const;
+  void CheckWatchdog();
 };
 
 }  // namespace vsa::plant_server

@@ -87,6 +87,18 @@ class Plant {
   void SetDisturbance(const PlantDisturbance& disturbance);
   const PlantDisturbance& disturbance() const { return disturbance_; }
 
+  /// Drive limits from now on (CAN Simple Set_Limits): motor 0 or 1; the current limit becomes a
+  /// torque limit through the actuator's torque constant. Invalid values are ignored.
+  void SetDriveLimits(int motor, double vel_limit_rad_per_s, double current_limit_A);
+  /// Drive gains from now on (Set_Pos_Gain, Set_Vel_Gains), in the shaft's units.
+  void SetDriveGains(int motor, double pos_gain_per_s, double vel_gain_Nm_per_rad_per_s,
+                     double vel_integrator_gain_Nm_per_rad);
+  /// A drive's DriveErrorBit flags (non-zero: it disarmed; enabling again, or ClearDriveErrors,
+  /// clears them).
+  std::uint32_t drive_error(int motor) const;
+  void ClearDriveErrors(int motor);
+  const TorqueDrive& drive(int motor) const;
+
   const PlantSpring& spring() const { return spring_; }
   /// Nominal substep length, 1 / substep_hz.
   double substep_s() const { return 1.0 / substep_hz_; }
@@ -115,7 +127,9 @@ class Plant {
   double x_r_min_m_, x_r_max_m_, link_min_rad_, link_max_rad_;
   double roller_stop_N_per_m_, roller_stop_Ns_per_m_, link_stop_Nm_per_rad_, link_stop_Nms_per_rad_;
   double substep_hz_;
+  double torque_constant_Nm_per_A_[2];
 
+  TorqueDrive& mutable_drive(int motor);
   TorqueDrive drive1_, drive2_;
   Environment environment_;
   SensorModel sensors_;

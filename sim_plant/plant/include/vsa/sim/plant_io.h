@@ -7,13 +7,19 @@
 
 #include <cstdint>
 
+#include "vsa/sim/torque_drive.h"
+
 namespace vsa::sim {
 
-/// What the two torque drives are told to do.
+/// What the two drives are told to do. Motor 1 is always in torque mode; motor 2 in torque mode
+/// or in the drive's position mode (target, velocity and torque feed-forward).
 struct DriveInput {
   double motor1_torque_Nm = 0.0;  ///< at the gearbox output
-  double motor2_torque_Nm = 0.0;  ///< on the ball-screw shaft
+  double motor2_torque_Nm = 0.0;  ///< on the ball-screw shaft; in position mode the torque feed-forward
   bool enable = false;            ///< false: both drives idle (zero torque)
+  DriveMode motor2_mode = DriveMode::kTorque;
+  double motor2_pos_rad = 0.0;            ///< position mode: the shaft's target
+  double motor2_vel_ff_rad_per_s = 0.0;   ///< position mode: velocity feed-forward
 };
 
 /// One shaft as its encoder and the drive's estimator see it.

@@ -50,11 +50,27 @@ struct IntegratorConfig {
   template <typename V> void Visit(V& v) { v.Field("substep_hz", &substep_hz, FieldRule::kPositive); }
 };
 
-/// Both drives are torque sources: saturation at the actuator config's limit, then this lag.
+/// The drives' own configuration (sim_plant/plant/torque_drive.h), as it is saved in a real ODrive.
+/// Limits come from the actuator config (torque_limit_Nm, speed_limit_rad_per_s) and, on CAN, from
+/// the master's Set_Limits at bring-up; gains from here, or from the master's Set_Pos_Gain and
+/// Set_Vel_Gains.
 struct DriveSimConfig {
-  double lag_s = 0.2e-3;  ///< first-order time constant of the current loop; 0 = none
+  double lag_s = 0.2e-3;                ///< first-order time constant of the current loop; 0 = none
+  double controller_rate_hz = 8000.0;   ///< the drives' controller updates (ODrive: 8 kHz)
+  double vel_limit_tolerance = 1.2;     ///< overspeed error past this * vel_limit (enable_overspeed_error)
+  double motor1_vel_gain_Nm_per_rad_per_s = 5.0;   ///< vel_gain: also the torque-mode speed roll-off
+  double motor2_vel_gain_Nm_per_rad_per_s = 2.0e-3;
+  double watchdog_timeout_s = 0.1;      ///< LCM front end, real time: no motor command for this long
+                                        ///< and the drives idle (WATCHDOG_TIMER_EXPIRED); 0 = off
 
-  template <typename V> void Visit(V& v) { v.Field("lag_s", &lag_s, FieldRule::kNonNegative); }
+  template <typename V> void Visit(V& v) {
+    v.Field("lag_s", &lag_s, FieldRule::kNonNegative);
+    v.Field("controller_rate_hz", &controller_rate_hz, FieldRule::kNonNegative);
+    v.Field("vel_limit_tolerance", &vel_limit_tolerance, FieldRule::kNonNegative);
+    v.Field("motor1_vel_gain_Nm_per_rad_per_s", &motor1_vel_gain_Nm_per_rad_per_s, FieldRule::kNonNegative);
+    v.Field("motor2_vel_gain_Nm_per_rad_per_s", &motor2_vel_gain_Nm_per_rad_per_s, FieldRule::kNonNegative);
+    v.Field("watchdog_timeout_s", &watchdog_timeout_s, FieldRule::kNonNegative);
+  }
 };
 
 /// What Sense() adds to the truth: noise (seeded), latency. Quantisation comes from the encoders.

@@ -27,8 +27,9 @@ struct SocketCanHalStats {
 
 class SocketCanHal final : public Hal {
  public:
-  /// `config` must pass CheckConsistency (LoadCanBusConfig checks it).
-  SocketCanHal(std::string iface, const CanBusConfig& config);
+  /// `config` must pass CheckConsistency (LoadCanBusConfig checks it); `setup` is what the master
+  /// sets in the drives at bring-up (DriveSetupFor(actuator)).
+  SocketCanHal(std::string iface, const CanBusConfig& config, const CanDriveSetup& setup);
 
   /// Opens the interface and brings the drives up (see OdriveMaster): bounded by
   /// master.bringup_timeout_s. False with `reason` (naming the node and what was wrong).
@@ -65,9 +66,10 @@ class SocketCanHal final : public Hal {
 };
 
 /// For the firmware application's backend registry (`--hal can --iface NAME`): the SocketCAN HAL
-/// on `iface`, configured from the CAN bus config at `can_config_path`. nullptr with `error` set
-/// when the config cannot be read or is inconsistent. Start() opens the interface.
+/// on `iface`, configured from the CAN bus config at `can_config_path`, the drives' limits from
+/// `actuator`. nullptr with `error` set when the config cannot be read or is inconsistent. Start()
+/// opens the interface.
 std::unique_ptr<Hal> MakeSocketCanHal(const std::string& iface, const std::string& can_config_path,
-                                      std::string* error);
+                                      const ActuatorConfig& actuator, std::string* error);
 
 }  // namespace vsa
