@@ -160,6 +160,37 @@ TEST_F(LcmLoopTest, PlantServerAnswersARepeatedCycleWithoutStepping) {
   EXPECT_EQ(server_->stats().last_cycle, 2);
 }
 
+void KeepFeedback(const lcm::ReceiveBuffer* buffer, const std::string&, void* last) {
+  vsa_lcm::plant_feedback_t message;
+  if (message.decode(buffer->data, 0, static_cast<int>(buffer->data_size)) >= 0) {
+    *static_cast<vsa_lcm::plant_feedback_t*>(last) = message;
+  }
+}
+
+TEST_F(LcmLoopTest, RealTimePlantIdlesTheDrivesWhenCommandsStopAndSaysSo) {
+  // One enabled command, then silence (a stalled firmware): past drives.watchdog_timeout_s of
+  // plant time the drives idle and the feedback carries WATCHDOG_TIMER_EXPIRED on both motors.
+  lcm::LCM lcm("memq://");
+  vsa_lcm::plant_feedback_t last{};
+  lcm.subscribeFunction(lcm_bridge::kPlantFeedbackChannel, &KeepFeedback, static_cast<void*>(&last));
+  plant_server::PlantServerOptions options;
+  options.clock = plant_server::Clock::kRealtime;
+  options.rate_hz = 1000.0;
+  options.duration_s = 0.15;
+  options.watchdog_timeout_s = 0.03;
+  plant_server::PlantServer server(lcm, *plant_, options);
+  std::string error;
+  ASSERT_TRUE(server.Start(&error)) << error;
+  server.Apply(sim::DriveInput{5.0, 0.0, true}, 1);
+  std::atomic<bool> stop{false};
+  server.Run(stop);  // returns at 0.15 s of plant time
+  EXPECT_EQ(server.stats().watchdog_trips, 1u);
+  EXPECT_EQ(plant_->state().motor1_torque_Nm, 0.0);
+  EXPECT_EQ(static_cast<std::uint32_t>(last.drive_error[0]), sim::kDriveErrorWatchdogTimerExpired);
+  EXPECT_EQ(static_cast<std::uint32_t>(last.drive_error[1]), sim::kDriveErrorWatchdogTimerExpired);
+  EXPECT_NE(static_cast<std::uint32_t>(last.health) & kHealthDriveFault, 0u);
+}
+
 TEST_F(LcmLoopTest, PlantStateMessageCarriesTheTrueState) {
   plant_->Step(0.01, sim::DriveInput{2.0, 0.01, true});
   const sim::PlantState& state = plant_->state();
