@@ -55,7 +55,7 @@ def test_a_good_file_loads():
 @pytest.mark.parametrize("old, new, expected", [
     # unknown keys, with the allowed ones
     ("end_s: 1.0", "end_s: 1.0\ncolour: red",
-     "s.yaml:4: colour: unknown key (allowed: name, description, hal, seed, end_s, config, script, faults, expect)"),
+     "s.yaml:4: colour: unknown key (allowed: name, description, hal, seed, end_s, config, wall_rad, script, faults, expect)"),
     ("target: motor2}", "target: motor2, speed: 3}",
      "s.yaml:8: faults[0].speed: unknown key (allowed: kind, at_s, until_s, target)"),
     # quoted numbers
@@ -75,7 +75,7 @@ def test_a_good_file_loads():
     ("until_s: 0.6", "until_s: 0.4", "s.yaml:8: faults[0].until_s: must be a number > at_s 0.5 (s), got 0.4"),
     ("at_s: 0.5,", "at_s: 1.5,", "s.yaml:8: faults[0].at_s: 1.5 s is past end_s 1 s"),
     # YAML 1.1's off/no: a bool where a name belongs
-    ("safe: zero_torque", "safe: off", "s.yaml:11: expect.safe: must be text (zero_torque, hold, running), got False"),
+    ("safe: zero_torque", "safe: off", "s.yaml:11: expect.safe: must be text (zero_torque, hold, running, ride_or_idle), got False"),
     # a kind one of the HALs cannot inject
     ("kind: silent", "kind: bus_off", "s.yaml:8: faults[0].kind: bus_off cannot be injected on sim (it applies to: can)"),
     # missing keys, the parameter of a kind
@@ -182,3 +182,34 @@ def test_the_table_has_a_row_each():
     assert rows[0].split("|")[1:6] == [" scenario ", " HAL ", " fault raised ", " cycles to safe             ",
                                        " result "] or "cycles to safe" in rows[0]
     assert "PASS" in rows[2] and "FAIL: never running" in rows[3]
+
+
+def test_a_stall_is_the_hosts_not_in_the_plants_schedule_and_sim_only_for_now():
+    text = GOOD.replace("kind: silent, at_s: 0.5, until_s: 0.6, target: motor2", "kind: stall, at_s: 0.5, duration_ms: 50")
+    s = scenario.loads(text.replace("sim, can", "sim"), "s.yaml")
+    assert s.faults[0].kind == "stall" and s.faults[0].params == {"duration_ms": 50.0}
+    assert scenario.schedule_text(s, 1000.0).splitlines()[1:] == ["seed 1"]
+    with pytest.raises(scenario.ScenarioError, match="stall cannot be injected on can"):
+        scenario.loads(text, "s.yaml")
+    with pytest.raises(scenario.ScenarioError, match="duration_ms"):
+        scenario.loads(text.replace(", duration_ms: 50", "").replace("sim, can", "sim"), "s.yaml")
+
+
+def test_ride_or_idle_takes_running_or_a_latched_zero_torque_but_not_torque_with_a_fault():
+    s = scenario.loads(GOOD.replace("safe: zero_torque", "safe: ride_or_idle").replace(
+        "  within_cycles: 3", "  within_cycles: 0\n  may_raise: [drive]").replace("faults: [feedback_timeout]", "faults: []"),
+        "s.yaml")
+    assert scenario.evaluate(s, "sim", columns(1000, None, None), 1000.0, 0.5).passed  # rode through
+    idled = columns(1000, 503, 503, 801)
+    idled["faults"] = np.where(idled["faults"] != 0, 2, 0)  # drive: the drives' watchdog
+    assert scenario.evaluate(s, "sim", idled, 1000.0, 0.5).passed
+    late = columns(1000, 503, 506, 801)
+    late["faults"] = np.where(late["faults"] != 0, 2, 0)
+    assert any("not ride_or_idle again at cycle 503" in f for f in scenario.evaluate(s, "sim", late, 1000.0, 0.5).failures)
+
+
+def test_a_wall_is_a_finite_angle():
+    s = scenario.loads(GOOD.replace("end_s: 1.0", "end_s: 1.0\nwall_rad: 0.3"), "s.yaml")
+    assert s.wall_rad == 0.3
+    with pytest.raises(scenario.ScenarioError, match="wall_rad: must be a finite number"):
+        scenario.loads(GOOD.replace("end_s: 1.0", "end_s: 1.0\nwall_rad: .inf"), "s.yaml")

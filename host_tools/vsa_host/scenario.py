@@ -13,6 +13,7 @@ A scenario (tests/scenarios/*.yaml; every key below, nothing else):
     seed: 7                            # optional (default 1): drop, corrupt and noise, seeded
     end_s: 1.2                         # firmware time the run lasts [s]
     config: {control.feedback_timeout_s: 0.005}   # optional: actuator config overrides
+    wall_rad: 0.3                      # optional: a wall blocking the link above this angle [rad]
     script:                            # the operator (vsa_host.script.Step): t_s, mode, command fields
       - {t_s: 0.05, mode: position, equilibrium_rad: 0.0, stiffness_Nm_per_rad: 100.0}
       - {t_s: 1.0, mode: position, equilibrium_rad: 0.0, stiffness_Nm_per_rad: 100.0, clear_faults: true}
@@ -22,13 +23,22 @@ A scenario (tests/scenarios/*.yaml; every key below, nothing else):
       faults: [feedback_timeout]       # the FaultBit names raised, exactly ([]: none) ...
       may_raise: []                    # ... besides these, which may or may not be (optional)
       safe: zero_torque                # zero_torque: drives disabled, no torque; hold: the watchdog's hold;
-                                       # running: still enabled, no fault
+                                       # running: still enabled, no fault; ride_or_idle: running, or
+                                       # from a fault on, zero_torque (a stall: rode through, or idled)
       within_cycles: 3                 # from the first fault's cycle (operator_silent: the watchdog's due cycle)
       resumes: true                    # after the script's clear_faults the firmware runs again
       can: {faults: [drive], within_cycles: 5}   # optional: what differs on the CAN HAL
 
 Always checked besides: no NaN or Inf anywhere in telemetry, and a latched fault stays latched
-until a command with clear_faults (never clears itself). Bad files are refused with file:line,
+until a command with clear_faults (never clears itself).
+
+A `stall` (the firmware process stopped with SIGSTOP for `duration_ms` of wall time, then SIGCONT)
+is the host's doing, not a plant front end's: a scenario with one runs in real time (both programs
+paced by the wall clock, the plant's true state recorded), the stall starts when the firmware's
+telemetry reaches `at_s`. Checked besides, from the plant's true state around the stall: no
+overspeed (either motor within (1 + overspeed_fault_margin) x its speed limit), the roller never
+on an end stop, |delta| within (1 + deflection_fault_margin) x the deflection limit; the worst link
+excursion |q_l - q_l at the stall| is reported (stall_report). Bad files are refused with file:line,
 the field and what is allowed (unknown or duplicate keys, quoted numbers, unknown kinds, times out
 of order): ScenarioError.
 """
@@ -53,7 +63,7 @@ CAN_BRINGUP_TORQUE_FRAMES = 1  # the CAN HAL's bring-up sends one torque pair be
 CAN_READ_TIMEOUT_S = 0.3       # the CAN master's wait for estimates that do not come, per cycle
 HALS = ("sim", "can")
 TARGETS = ("all", "motor1", "motor2", "link")
-SAFE = ("zero_torque", "hold", "running")
+SAFE = ("zero_torque", "hold", "running", "ride_or_idle")
 # Fault kinds: the parameters each takes (name -> (unit text, whether required)), and the HALs that
 # can inject it. The schedule's VALUE column is the one parameter (converted to cycles for delay).
 FAULT_KINDS: dict[str, tuple[dict[str, str], tuple[str, ...]]] = {
@@ -73,11 +83,15 @@ FAULT_KINDS: dict[str, tuple[dict[str, str], tuple[str, ...]]] = {
     # The operator's, in the script: no plant front end involved.
     "operator_silent": ({}, HALS),
     "command_flood": ({"per_cycle": "whole number >= 1 (commands a cycle)"}, HALS),
+    # The host's: the firmware process stopped (SIGSTOP) for duration_ms of wall time, real time.
+    "stall": ({"duration_ms": "number > 0 (ms of wall time)"}, ("sim",)),
 }
 OPERATOR_KINDS = ("operator_silent", "command_flood")
+HOST_KINDS = ("stall",)
+STALL_STATE_RATE_HZ = 1000.0  # the plant's true state during a stall run (the firmware is silent then)
 FAULT_KEYS = ("kind", "at_s", "until_s", "target")
 TOP_KEYS = {"name": True, "description": False, "hal": True, "seed": False, "end_s": True, "config": False,
-            "script": True, "faults": True, "expect": True}
+            "wall_rad": False, "script": True, "faults": True, "expect": True}
 EXPECT_KEYS = ("faults", "may_raise", "safe", "within_cycles", "resumes", "can")
 STEP_FIELDS = {"equilibrium_rad": float, "stiffness_Nm_per_rad": float, "torque_Nm": float,
                "sweep_k_min_Nm_per_rad": float, "sweep_k_max_Nm_per_rad": float, "sweep_period_s": float,
@@ -160,6 +174,7 @@ class Scenario:
     expect: dict[str, Expect]  # by HAL
     description: str = ""
     config: dict = field(default_factory=dict)
+    wall_rad: float | None = None
 
 
 def _join(where: str, key: str) -> str:
@@ -265,6 +280,7 @@ def loads(text: str, path: Path | str = "<scenario>") -> Scenario:
     seed = c.whole(top, "seed", "", lambda v: v >= 0, "a whole number >= 0") if "seed" in top else 1
     end_s = c.number(top, "end_s", "", lambda v: v > 0, "a number > 0 (s)")
     description = c.text(top, "description", "") if "description" in top else ""
+    wall_rad = c.number(top, "wall_rad", "", math.isfinite, "a finite number (rad)") if "wall_rad" in top else None
     config: dict = {}
     if "config" in top:
         cm = top["config"]
@@ -323,6 +339,10 @@ def loads(text: str, path: Path | str = "<scenario>") -> Scenario:
             c.fail(m.value_nodes["kind"], f"{where}.kind", f"{kind} cannot be injected on {', '.join(missing)} "
                                                            f"(it applies to: {', '.join(hals_of_kind)})")
         faults.append(Fault(kind, at_s, until_s, target, values, node.start_mark.line + 1))
+        kinds = {f.kind for f in faults}
+        if kinds & set(HOST_KINDS) and kinds - set(HOST_KINDS) - set(OPERATOR_KINDS):
+            c.fail(m.value_nodes["kind"], f"{where}.kind", "a stall runs in real time; the plant's faults are keyed to "
+                                                           "lockstep cycles: not in the same scenario")
 
     em = c.mapping(top["expect"], top.value_nodes["expect"], "expect", EXPECT_KEYS, ("faults", "safe", "within_cycles"))
 
@@ -350,7 +370,7 @@ def loads(text: str, path: Path | str = "<scenario>") -> Scenario:
         expect["can"] = expect_from(cm, "expect.can", base)
     if any(e.resumes for e in expect.values()) and not any(s.fields.get("clear_faults") for s in steps):
         c.fail(em.value_nodes.get("resumes", em.node), "expect.resumes", "needs a script step with clear_faults: true")
-    return Scenario(path, name, hals, seed, end_s, steps, faults, expect, description, config)
+    return Scenario(path, name, hals, seed, end_s, steps, faults, expect, description, config, wall_rad)
 
 
 def load(path: Path | str) -> Scenario:
@@ -378,7 +398,7 @@ def schedule_text(scn: Scenario, rate_hz: float, offset_cycles: int = 0) -> str:
     cycles shifted by offset_cycles (the CAN drives count the bring-up's torque frame too)."""
     lines = [f"# {scn.name}: written by vsa_host.scenario", f"seed {scn.seed}"]
     for f in scn.faults:
-        if f.kind in OPERATOR_KINDS:
+        if f.kind in OPERATOR_KINDS or f.kind in HOST_KINDS:
             continue
         value = {"drop": f.params.get("percent"), "corrupt": f.params.get("percent"),
                  "delay": round(f.params.get("delay_ms", 0) * 1e-3 * rate_hz),
@@ -441,6 +461,7 @@ class Result:
     safe: str
     failures: list[str] = field(default_factory=list)
     wall_s: float = 0.0
+    stall: dict | None = None  # a stall scenario's figures (stall_report)
 
     @property
     def passed(self) -> bool:
@@ -498,6 +519,8 @@ def evaluate(scn: Scenario, hal: str, tel: dict, rate_hz: float, watchdog_s: flo
         ok = ~enabled & zero_torque
     elif e.safe == "hold":
         ok = tripped & enabled
+    elif e.safe == "ride_or_idle":
+        ok = (enabled & (faults == 0)) | (~enabled & zero_torque & (faults != 0))
     else:
         ok = enabled & (faults == 0)
     window = (cycles >= start) & before_clear
@@ -527,8 +550,29 @@ def _control(config: Path) -> dict:
     return yaml.safe_load(Path(config).read_text())["control"]
 
 
+STALL_ATTEMPTS = 3  # a real-time run that faults before its stall (a busy machine) is void: run again
+
+
 def run(scn: Scenario, hal: str, out: Path) -> Result:
-    """One scenario on one HAL (inside a private namespace: netns for sim, the VM's for can)."""
+    """One scenario on one HAL (inside a private namespace: netns for sim, the VM's for can). A stall
+    scenario whose firmware latched a fault before the stall says nothing about the stall (real time
+    on a busy machine: late wake-ups): it is run again, up to STALL_ATTEMPTS times."""
+    if not any(f.kind in HOST_KINDS for f in scn.faults):
+        return _run_once(scn, hal, out)
+    voids = []
+    for _ in range(STALL_ATTEMPTS):
+        r = _run_once(scn, hal, out)
+        if not (r.stall or {}).get("void"):
+            if voids:
+                r.stall["void_runs"] = len(voids)
+            return r
+        voids.append(r.stall["void"])
+    r.failures.append(f"stall: every one of {STALL_ATTEMPTS} runs latched a fault before the stall ({'; '.join(voids)}): "
+                      "the machine is too busy for real time")
+    return r
+
+
+def _run_once(scn: Scenario, hal: str, out: Path) -> Result:
     from . import lcm_util
     from .options import CanSessionOptions, SessionOptions, with_overrides
     from .session import Session, SessionError
@@ -537,6 +581,7 @@ def run(scn: Scenario, hal: str, out: Path) -> Result:
     log_dir = out / f"{scn.name}-{hal}"
     log_dir.mkdir(parents=True, exist_ok=True)
     base = CanSessionOptions() if hal == "can" else SessionOptions()
+    stalls = [f for f in scn.faults if f.kind in HOST_KINDS]
     control = _control(base.config)
     for k, v in scn.config.items():
         if k.startswith("control."):
@@ -547,18 +592,24 @@ def run(scn: Scenario, hal: str, out: Path) -> Result:
     schedule = log_dir / "faults.txt"
     schedule.write_text(schedule_text(scn, rate_hz, CAN_BRINGUP_TORQUE_FRAMES if hal == "can" else 0))
     common = dict(script=steps, script_end_s=script_end_s, log_dir=log_dir, telemetry_rate_hz=rate_hz,
-                  lockstep_watchdog_s=None, config_overrides=dict(scn.config), command_key=None)
+                  lockstep_watchdog_s=None, config_overrides=dict(scn.config), command_key=None,
+                  wall_angle_rad=scn.wall_rad)
     if hal == "can":
         # A silent drive costs the firmware read_timeout_s of wall time a cycle: shorter than the
         # vcan tier's 4 s (a VM freeze may then cost one stale cycle, never three in a row).
         bus = log_dir / "can_bus.yaml"
         bus.write_text(with_overrides(Path(base.can_config), {"master.read_timeout_s": CAN_READ_TIMEOUT_S}))
         options = CanSessionOptions(drives_args=["--faults", str(schedule)], can_config=bus, **common)
+    elif stalls:
+        # Real time: a stopped firmware leaves the plant running on the drives' last command.
+        options = SessionOptions(clock="realtime", state_rate_hz=STALL_STATE_RATE_HZ, **common)
     else:
         # Likewise a silent plant costs --lockstep-timeout a cycle (default 0.1 s).
         options = SessionOptions(plant_args=["--faults", str(schedule)], state_rate_hz=0.0,
                                  firmware_args=["--lockstep-timeout", f"{SIM_LOCKSTEP_TIMEOUT_S:g}"], **common)
     dying = None
+    stopped: list[dict] = []
+    state: dict = {}
     try:
         with Session(options) as s:
             if any(f.kind == "death" for f in scn.faults):
@@ -567,8 +618,18 @@ def run(scn: Scenario, hal: str, out: Path) -> Result:
                 dying = s.supervisor.find(s.plant.name)
                 if dying is not None:
                     s.supervisor.forget(dying)
+            for f in stalls:
+                stopped.append(_stall_firmware(s, f))
             s.wait(scn.end_s - s.now_s)
             tel = dict(s.telemetry())
+            if stalls:
+                import numpy as np
+
+                state = telemetry_columns(s.link.messages(lcm_util.PLANT_STATE))
+                config_used = s.config_path
+                # What the stall figures come from, for a look afterwards.
+                np.savez_compressed(log_dir / "run.npz", **{f"tel_{k}": np.asarray(v) for k, v in tel.items()},
+                                    **{f"state_{k}": np.asarray(v) for k, v in state.items()})
             kind = lcm_util.types().event_t.KIND_FAULTS
             events = [(int(e.cycle), int(e.faults_raised)) for e in s.events() if e.kind == kind]
         if dying is not None:
@@ -578,8 +639,122 @@ def run(scn: Scenario, hal: str, out: Path) -> Result:
         r.wall_s = time.monotonic() - started
         return r
     r = evaluate(scn, hal, tel, rate_hz, watchdog_s, events)
+    if stalls:
+        r.stall = stall_report(scn, tel, state, stopped, config_used, r)
     r.wall_s = time.monotonic() - started
     return r
+
+
+def telemetry_columns(messages) -> dict:
+    from . import telemetry
+
+    return dict(telemetry.columns(messages))
+
+
+def _stall_firmware(s, f: Fault) -> dict:
+    """Stops the firmware (SIGSTOP) once its telemetry reaches f.at_s, for duration_ms of wall time."""
+    import signal
+
+    from . import lcm_util
+
+    deadline = time.monotonic() + 10.0 + 2.0 * f.at_s
+    while s.now_s < f.at_s:
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"stall at {f.at_s} s: the firmware's telemetry never got there")
+        s.link.pump(0.002)
+    pid = s.pids()["vsa_firmware"]
+    state_index = len(list(s.link.messages(lcm_util.PLANT_STATE)))
+    at_firmware_s = s.now_s
+    t0 = time.monotonic()
+    os.kill(pid, signal.SIGSTOP)
+    try:
+        time.sleep(f.params["duration_ms"] * 1e-3)
+    finally:
+        os.kill(pid, signal.SIGCONT)
+    stopped_s = time.monotonic() - t0
+    s.link.last_telemetry_wall = time.monotonic()  # the silence was ours
+    return {"at_firmware_s": at_firmware_s, "stopped_s": stopped_s, "state_index": state_index,
+            "duration_ms": f.params["duration_ms"]}
+
+
+def stall_report(scn: Scenario, tel: dict, state: dict, stopped: list[dict], config: Path, r: Result) -> dict:
+    """Figures of a stall run from the plant's true state, from the first stall to the run's end;
+    appends to r.failures what must never happen (overspeed, the roller on an end stop, the
+    deflection past its limit)."""
+    import numpy as np
+
+    from . import model, telemetry
+
+    cfg = yaml.safe_load(Path(config).read_text())
+    control = cfg["control"]
+    first = stopped[0]
+    i0 = max(first["state_index"] - 1, 0)
+    q_l = np.asarray(state.get("q_l_rad", []), dtype=float)
+    if len(q_l) <= i0 + 1:
+        r.failures.append("stall: no plant state recorded after the stall")
+        return {}
+    sl = slice(i0, len(q_l))
+    col = {k: np.asarray(state[k], dtype=float)[sl] for k in
+           ("q_l_rad", "dq_m1_rad_per_s", "dq_m2_rad_per_s", "x_r_m", "delta_rad", "tau_roller_stop_Nm", "utime")}
+    excursion = float(np.max(np.abs(col["q_l_rad"] - col["q_l_rad"][0])))
+    over = 1.0 + float(control["overspeed_fault_margin"])
+    m1_limit = float(cfg["motor1"]["speed_limit_rad_per_s"])
+    m2_limit = float(cfg["motor2"]["speed_limit_rad_per_s"])
+    dq_m1 = float(np.max(np.abs(col["dq_m1_rad_per_s"])))
+    dq_m2 = float(np.max(np.abs(col["dq_m2_rad_per_s"])))
+    on_stop = int(np.count_nonzero(col["tau_roller_stop_Nm"]))
+    # The deflection limit at each roller position: the table's stress limit, interpolated in x_r.
+    sp = cfg["spring"]
+    from .paths import DEFAULT_CONFIG
+
+    own = None if Path(config).resolve() == DEFAULT_CONFIG.resolve() else str(config)
+    sweep = model.sweep_xr("table", 0.0, float(sp["x_r_min_m"]), float(sp["x_r_max_m"]), 41, own)
+    x_grid, d_grid = np.asarray(sweep["x_r_m"]), np.asarray(sweep["delta_max_rad"])
+    d_max = np.interp(np.clip(col["x_r_m"], x_grid[0], x_grid[-1]), x_grid, d_grid)
+    use = float(np.max(np.abs(col["delta_rad"]) / d_max))
+    d_margin = 1.0 + float(control["deflection_fault_margin"])
+    if dq_m1 > over * m1_limit or dq_m2 > over * m2_limit:
+        r.failures.append(f"stall: overspeed: |dq_m1| {dq_m1:.1f} rad/s, |dq_m2| {dq_m2:.1f} rad/s "
+                          f"(limits x {over:g}: {over * m1_limit:g}, {over * m2_limit:g})")
+    if on_stop:
+        r.failures.append(f"stall: the roller on an end stop ({on_stop} plant samples; x_r "
+                          f"{col['x_r_m'].min() * 1e3:.2f}..{col['x_r_m'].max() * 1e3:.2f} mm)")
+    if use > d_margin:
+        r.failures.append(f"stall: |delta| reached {use:.2f} x its limit (fault past {d_margin:g})")
+    faults = np.asarray(tel["faults"], dtype=np.int64) & 0xFFFFFFFF
+    raised = 0
+    for bits in np.unique(faults):
+        raised |= int(bits)
+    t_fw = np.asarray(tel["utime"]) * 1e-6
+    start_s = scn.script[0].t_s + 0.01  # the first command clears a start-up fault
+    before = np.nonzero((faults != 0) & (t_fw > start_s) & (t_fw < first["at_firmware_s"]))[0]
+    void = ""
+    if len(before):
+        i = int(before[0])
+        void = (f"{', '.join(telemetry.fault_names(int(faults[i])))} at {tel['utime'][i] * 1e-6:.3f} s, "
+                f"before the stall at {first['at_firmware_s']:.3f} s")
+    return {"void": void, "duration_ms": first["duration_ms"], "stopped_ms": first["stopped_s"] * 1e3,
+            "outcome": ("idled: " + ", ".join(telemetry.fault_names(raised))) if raised else "rode through",
+            "excursion_rad": excursion, "dq_m1_max": dq_m1, "dq_m2_max": dq_m2,
+            "x_r_mm": (float(col["x_r_m"].min() * 1e3), float(col["x_r_m"].max() * 1e3)),
+            "deflection_use": use, "on_end_stop": on_stop}
+
+
+def stall_table(results: list[Result]) -> str:
+    rows = [("scenario", "stopped", "outcome", "worst |dq_l| excursion", "max |dq_m2|", "x_r range", "max |delta| / limit")]
+    for r in results:
+        if not r.stall:
+            continue
+        st = r.stall
+        rows.append((r.scenario, f"{st['stopped_ms']:.0f} ms", st["outcome"], f"{st['excursion_rad'] * 1e3:.2f} mrad",
+                     f"{st['dq_m2_max']:.0f} rad/s", f"{st['x_r_mm'][0]:.1f}-{st['x_r_mm'][1]:.1f} mm",
+                     f"{st['deflection_use']:.2f}"))
+    if len(rows) == 1:
+        return ""
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    lines = ["| " + " | ".join(c.ljust(widths[i]) for i, c in enumerate(row)) + " |" for row in rows]
+    lines.insert(1, "|" + "|".join("-" * (w + 2) for w in widths) + "|")
+    return "\n".join(lines)
 
 
 def table(results: list[Result]) -> str:
@@ -597,8 +772,10 @@ def table(results: list[Result]) -> str:
     return "\n".join(lines)
 
 
-def select(what: str, hal: str) -> list[tuple[Scenario, str]]:
-    paths = shipped() if what == "all" else [Path(what)]
+def select(what: str | list[str], hal: str) -> list[tuple[Scenario, str]]:
+    whats = [what] if isinstance(what, str) else list(what)
+    what = "all" if whats == ["all"] else what
+    paths = shipped() if what == "all" else [Path(w) for w in whats]
     if not paths:
         raise ScenarioError(f"no scenarios in {SCENARIOS}")
     hals = HALS if hal == "both" else (hal,)
@@ -621,7 +798,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="vsa scenario", description="fault scenarios as data: run them, print a table")
     sub = ap.add_subparsers(dest="command", required=True)
     rp = sub.add_parser("run", help="run FILE or all shipped scenarios (tests/scenarios)")
-    rp.add_argument("what", metavar="FILE|all")
+    rp.add_argument("what", metavar="FILE|all", nargs="+")
     rp.add_argument("--hal", choices=("sim", "can", "both"), default="sim")
     rp.add_argument("--out", type=Path, default=ROOT / "out" / "scenarios")
     rp.add_argument("--timeout", type=int, default=1200, help="can: the VM's wall-clock limit (s)")
@@ -650,7 +827,7 @@ def main(argv: list[str] | None = None) -> int:
             # The sim runs in a private network namespace: LCM never leaves the machine.
             cmd = netns.unshare_command(["sh", "-c", "; ".join(" ".join(c) for c in netns.LOOPBACK_SETUP)
                                          + '; exec "$@"', "sh", sys.executable, "-m", "vsa_host.scenario", "run",
-                                         args.what, "--hal", "sim", "--out", str(args.out)])
+                                         *args.what, "--hal", "sim", "--out", str(args.out)])
             code = subprocess.run(cmd, env=dict(os.environ, **{STAGE_VAR: "netns"})).returncode
             if not cans:
                 return code
@@ -660,6 +837,9 @@ def main(argv: list[str] | None = None) -> int:
                 results.append(run(scn, hal, args.out))
                 print(table(results[-1:]).splitlines()[-1], file=sys.stderr, flush=True)
             print(table(results))
+            stalls = stall_table(results)
+            if stalls:
+                print("\nstalls (the plant's true state from the stall to the run's end):\n" + stalls)
             return 0 if all(r.passed for r in results) else 1
     else:
         results_code = 0
@@ -667,7 +847,7 @@ def main(argv: list[str] | None = None) -> int:
         from . import can_demo
 
         if stage == "" and not can_demo.in_private_can_netns():
-            argv_in = [sys.executable, "-m", "vsa_host.scenario", "run", args.what, "--hal", "can", "--out", str(args.out)]
+            argv_in = [sys.executable, "-m", "vsa_host.scenario", "run", *args.what, "--hal", "can", "--out", str(args.out)]
             cmd = [str(can_demo.VCAN_RUN), "--timeout", str(args.timeout), "--mem", "1024", "--share-rw", str(args.out),
                    "--", "sh", str(ROOT / "tests" / "vcan" / "closed_loop" / "private_can.sh"), *argv_in]
             env = dict(os.environ, **{STAGE_VAR: "vm", "PYTHONDONTWRITEBYTECODE": "1"})

@@ -157,6 +157,11 @@ class Session:
         # that a busy machine delays the simulation rather than this side's commands and heartbeats.
         niceness = LOCKSTEP_NICENESS if o.clock == "lockstep" else 0
         self.plant.start(self.supervisor, self.config_path, self.log_dir, niceness)
+        if o.clock == "realtime" and o.state_rate_hz > 0 and isinstance(self.plant, LcmPlant):
+            # A real-time firmware counts a plant still starting (building its spring table) as silent
+            # feedback and latches a timeout: start it once the plant runs.
+            self.wait_wall(lambda: bool(self.link.messages(lcm_util.PLANT_STATE)), o.start_timeout_s,
+                           "the plant's first state", stall_ok=True)
         self.supervisor.start("vsa_firmware", self.firmware_argv(), self.log_dir / "vsa_firmware.log", niceness)
         self.link.last_telemetry_wall = time.monotonic()
         self.wait_wall(lambda: self.link.telemetry_count > 0, o.start_timeout_s, self.plant.first_telemetry,
