@@ -45,6 +45,9 @@ ConfigError CheckConsistency(const ActuatorConfig& c) {
   if (c.link.position_min_rad >= c.link.position_max_rad) {
     return {"link.position_min_rad", "link range must have position_min_rad < position_max_rad"};
   }
+  if (c.control.roller_servo != kRollerServoInHost && c.control.roller_servo != kRollerServoInDrive) {
+    return {"control.roller_servo", "must be 1 (the host closes motor 2's loop) or 2 (the drive's position mode)"};
+  }
   return {};
 }
 

@@ -178,6 +178,13 @@ MotorCommand Controller::RunLoops(double dt_s) {
   // The bent leaves push the rollers towards +x_r: the screw back-drives motor 2 along +q_m2.
   const double tau_back = config_.ball_screw.efficiency * s.tau_d_Nm;
   out.motor2_torque_Nm = roller_.Update(q_m2_target, s.q_m2_rad, s.dq_m2_rad_per_s, tau_back, dt_s);
+  if (config_.control.roller_servo == kRollerServoInDrive) {
+    // The drive closes the roller loop on the profile, with the model's torque as feed-forward.
+    out.motor2_mode = Motor2Mode::kPosition;
+    out.motor2_pos_rad = roller_.reference_rad();
+    out.motor2_vel_ff_rad_per_s = roller_.reference_speed_rad_per_s();
+    out.motor2_torque_Nm = roller_.feedforward_Nm();
+  }
   if (!std::isfinite(out.motor1_torque_Nm) || !std::isfinite(out.motor2_torque_Nm)) {
     // Cannot happen with finite feedback and a valid config; never let it reach the drives.
     status_.faults |= kFaultBadFeedback;

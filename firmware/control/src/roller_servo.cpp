@@ -32,6 +32,8 @@ double RollerServo::Update(double target, double q_m2, double dq_m2, double tau_
   const ShaperLimits limits{profile_speed_rad_per_s_, budget / inertia_kgm2_, 0.0};
   profile_.Step(target, dt_s, limits);
 
+  feedforward_Nm_ = std::clamp(inertia_kgm2_ * profile_.acceleration() + damping_Nms_per_rad_ * profile_.velocity() -
+                                    tau_back, -torque_limit_Nm_, torque_limit_Nm_);
   const double torque = inertia_kgm2_ * profile_.acceleration() +
                         damping_Nms_per_rad_ * profile_.velocity() - tau_back +
                         kp_Nm_per_rad_ * (profile_.position() - q_m2) +

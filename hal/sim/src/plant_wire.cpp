@@ -26,6 +26,9 @@ vsa_lcm::motor_command_t ToLcm(const MotorCommand& command, std::int64_t cycle, 
   out.motor1_torque_Nm = command.motor1_torque_Nm;
   out.motor2_torque_Nm = command.motor2_torque_Nm;
   out.enable = command.enable ? 1 : 0;
+  out.motor2_mode = static_cast<std::int8_t>(command.motor2_mode);
+  out.motor2_pos_rad = command.motor2_pos_rad;
+  out.motor2_vel_ff_rad_per_s = command.motor2_vel_ff_rad_per_s;
   return out;
 }
 
@@ -34,6 +37,11 @@ MotorCommand FromLcm(const vsa_lcm::motor_command_t& message) {
   out.motor1_torque_Nm = message.motor1_torque_Nm;
   out.motor2_torque_Nm = message.motor2_torque_Nm;
   out.enable = message.enable != 0;
+  // An unknown mode is no position target: torque mode (the plant applies motor2_torque_Nm).
+  out.motor2_mode = message.motor2_mode == static_cast<std::int8_t>(Motor2Mode::kPosition) ? Motor2Mode::kPosition
+                                                                                            : Motor2Mode::kTorque;
+  out.motor2_pos_rad = message.motor2_pos_rad;
+  out.motor2_vel_ff_rad_per_s = message.motor2_vel_ff_rad_per_s;
   return out;
 }
 

@@ -10,8 +10,11 @@ namespace {
 enum Index { kQm1 = 0, kDqm1, kQm2, kDqm2, kQl, kDql };
 
 // One drive as configured: the actuator's limits, the sim's gains and timing.
-DriveModelConfig DriveFor(const MotorConfig& motor, const DriveSimConfig& drives, double vel_gain_Nm_per_rad_per_s) {
+DriveModelConfig DriveFor(const MotorConfig& motor, const DriveSimConfig& drives, double vel_gain_Nm_per_rad_per_s,
+                          double pos_gain_per_s = 0.0, double vel_integrator_gain_Nm_per_rad = 0.0) {
   DriveModelConfig c;
+  c.pos_gain_per_s = pos_gain_per_s;
+  c.vel_integrator_gain_Nm_per_rad = vel_integrator_gain_Nm_per_rad;
   c.torque_limit_Nm = motor.torque_limit_Nm;
   c.vel_limit_rad_per_s = motor.speed_limit_rad_per_s;
   c.vel_gain_Nm_per_rad_per_s = vel_gain_Nm_per_rad_per_s;
@@ -47,7 +50,8 @@ Plant::Plant(const ActuatorConfig& actuator, const PlantSimConfig& sim, const Pl
       substep_hz_(sim.integrator.substep_hz),
       torque_constant_Nm_per_A_{actuator.motor1.torque_constant_Nm_per_A, actuator.motor2.torque_constant_Nm_per_A},
       drive1_(DriveFor(actuator.motor1, sim.drives, sim.drives.motor1_vel_gain_Nm_per_rad_per_s)),
-      drive2_(DriveFor(actuator.motor2, sim.drives, sim.drives.motor2_vel_gain_Nm_per_rad_per_s)),
+      drive2_(DriveFor(actuator.motor2, sim.drives, sim.drives.motor2_vel_gain_Nm_per_rad_per_s,
+                       sim.drives.motor2_pos_gain_per_s, sim.drives.motor2_vel_integrator_gain_Nm_per_rad)),
       environment_(sim.environment),
       sensors_(actuator.encoders, sim.sensors, sim.integrator.substep_hz) {
   Reset(sim.initial);

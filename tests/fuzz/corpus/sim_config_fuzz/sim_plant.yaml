@@ -9,6 +9,8 @@ drives:
   vel_limit_tolerance: 1.2             # overspeed error past this times the velocity limit; 0 = off
   motor1_vel_gain_Nm_per_rad_per_s: 5.0   # vel_gain: the torque-mode velocity limit's roll-off
   motor2_vel_gain_Nm_per_rad_per_s: 0.002
+  motor2_pos_gain_per_s: 156.25        # position mode (the roller servo in the drive): pos_gain
+  motor2_vel_integrator_gain_Nm_per_rad: 0.05  # and vel_integrator_gain (the master may set both)
   watchdog_timeout_s: 0.1              # LCM, real time: no motor command this long -> drives idle; 0 = off
 sensors:
   seed: 1                              # of the Gaussian noise (an integer >= 1)

@@ -5,6 +5,10 @@
 
 namespace vsa {
 
+/// ControlConfig::roller_servo values.
+inline constexpr int kRollerServoInHost = 1;
+inline constexpr int kRollerServoInDrive = 2;
+
 /// The firmware's control cycle: rates, loops, limits, watchdogs. Defaults tuned against the
 /// simulated default actuator (tests/closed_loop); cross-field rules in CheckControlConfig
 /// (vsa/control/controller.h).
@@ -41,6 +45,9 @@ struct ControlConfig {
                                          ///< torque limit, less the spring's disturbance
   double motor2_bandwidth_rad_per_s = 250.0;
   double motor2_damping_ratio = 0.8;
+  int roller_servo = 2;                  ///< where motor 2's position loop closes: 1 host (torque
+                                         ///< commands every cycle), 2 drive (its position mode: target,
+                                         ///< velocity and torque feed-forward; gains from the bandwidth)
   double roller_delta_filter_hz = 20.0;  ///< low-pass on the deflection the inverse x_r(k, delta)
                                          ///< sees; 0 = off
   double roller_target_deadband_m = 5.0e-6;  ///< a steady stiffness's roller target moves only
@@ -79,6 +86,7 @@ struct ControlConfig {
     v.Field("roller_torque_fraction", &roller_torque_fraction, FieldRule::kFraction);
     v.Field("motor2_bandwidth_rad_per_s", &motor2_bandwidth_rad_per_s, FieldRule::kPositive);
     v.Field("motor2_damping_ratio", &motor2_damping_ratio, FieldRule::kPositive);
+    v.Field("roller_servo", &roller_servo, FieldRule::kCount);
     v.Field("roller_delta_filter_hz", &roller_delta_filter_hz, FieldRule::kNonNegative);
     v.Field("roller_target_deadband_m", &roller_target_deadband_m, FieldRule::kNonNegative);
     v.Field("deflection_use_fraction", &deflection_use_fraction, FieldRule::kFraction);

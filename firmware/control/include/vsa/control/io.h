@@ -38,11 +38,21 @@ struct Feedback {
   std::uint32_t frames_ignored = 0;  ///< malformed / unknown input the backend dropped (cumulative)
 };
 
+/// How motor 2's drive is run (control.roller_servo).
+enum class Motor2Mode : std::uint8_t {
+  kTorque = 0,    ///< the host closes the roller loop: motor2_torque_Nm is the torque to apply
+  kPosition = 1,  ///< the drive closes it (its position mode): motor2_pos_rad with the velocity
+                  ///< feed-forward, and motor2_torque_Nm as the torque feed-forward
+};
+
 /// What the control core asks of the drives once a cycle.
 struct MotorCommand {
   double motor1_torque_Nm = 0.0;
-  double motor2_torque_Nm = 0.0;
+  double motor2_torque_Nm = 0.0;  ///< torque mode: the torque; position mode: the torque feed-forward
   bool enable = false;  ///< false: drives idle (zero torque, no closed loop)
+  Motor2Mode motor2_mode = Motor2Mode::kTorque;
+  double motor2_pos_rad = 0.0;           ///< position mode: motor 2's shaft target
+  double motor2_vel_ff_rad_per_s = 0.0;  ///< position mode: velocity feed-forward
 };
 
 }  // namespace vsa

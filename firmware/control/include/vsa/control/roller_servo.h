@@ -22,6 +22,9 @@ class RollerServo {
   /// The profile's setpoint.
   double reference_rad() const { return profile_.position(); }
   double reference_speed_rad_per_s() const { return profile_.velocity(); }
+  /// The last Update's model feed-forward: J a + b v of the profile less the spring's torque. With
+  /// the roller servo in the drive this is the torque feed-forward the drive adds to its own loop.
+  double feedforward_Nm() const { return feedforward_Nm_; }
 
  private:
   SetpointShaper profile_;
@@ -34,6 +37,7 @@ class RollerServo {
   double kp_Nm_per_rad_;
   double kd_Nms_per_rad_;
   double foldback_fraction_;
+  double feedforward_Nm_ = 0.0;
 };
 
 }  // namespace vsa

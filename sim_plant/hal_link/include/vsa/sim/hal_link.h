@@ -23,7 +23,13 @@ inline Feedback ToFeedback(const SensorReadings& readings) {
 }
 
 inline DriveInput ToDriveInput(const MotorCommand& command) {
-  return {command.motor1_torque_Nm, command.motor2_torque_Nm, command.enable};
+  DriveInput input{command.motor1_torque_Nm, command.motor2_torque_Nm, command.enable};
+  if (command.motor2_mode == Motor2Mode::kPosition) {
+    input.motor2_mode = DriveMode::kPosition;
+    input.motor2_pos_rad = command.motor2_pos_rad;
+    input.motor2_vel_ff_rad_per_s = command.motor2_vel_ff_rad_per_s;
+  }
+  return input;
 }
 
 }  // namespace vsa::sim

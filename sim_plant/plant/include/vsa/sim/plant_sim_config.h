@@ -60,6 +60,8 @@ struct DriveSimConfig {
   double vel_limit_tolerance = 1.2;     ///< overspeed error past this * vel_limit (enable_overspeed_error)
   double motor1_vel_gain_Nm_per_rad_per_s = 5.0;   ///< vel_gain: also the torque-mode speed roll-off
   double motor2_vel_gain_Nm_per_rad_per_s = 2.0e-3;
+  double motor2_pos_gain_per_s = 156.25;           ///< pos_gain, (rad/s) per rad (position mode)
+  double motor2_vel_integrator_gain_Nm_per_rad = 0.05;
   double watchdog_timeout_s = 0.1;      ///< LCM front end, real time: no motor command for this long
                                         ///< and the drives idle (WATCHDOG_TIMER_EXPIRED); 0 = off
 
@@ -69,6 +71,8 @@ struct DriveSimConfig {
     v.Field("vel_limit_tolerance", &vel_limit_tolerance, FieldRule::kNonNegative);
     v.Field("motor1_vel_gain_Nm_per_rad_per_s", &motor1_vel_gain_Nm_per_rad_per_s, FieldRule::kNonNegative);
     v.Field("motor2_vel_gain_Nm_per_rad_per_s", &motor2_vel_gain_Nm_per_rad_per_s, FieldRule::kNonNegative);
+    v.Field("motor2_pos_gain_per_s", &motor2_pos_gain_per_s, FieldRule::kNonNegative);
+    v.Field("motor2_vel_integrator_gain_Nm_per_rad", &motor2_vel_integrator_gain_Nm_per_rad, FieldRule::kNonNegative);
     v.Field("watchdog_timeout_s", &watchdog_timeout_s, FieldRule::kNonNegative);
   }
 };
