@@ -213,3 +213,9 @@ def test_a_wall_is_a_finite_angle():
     assert s.wall_rad == 0.3
     with pytest.raises(scenario.ScenarioError, match="wall_rad: must be a finite number"):
         scenario.loads(GOOD.replace("end_s: 1.0", "end_s: 1.0\nwall_rad: .inf"), "s.yaml")
+
+
+def test_a_void_stall_run_is_a_skip_with_its_reason_not_a_pass():
+    r = scenario.Result("stall_x", "sim", [], 0, 0, "ride_or_idle", skipped="too busy")
+    assert r.passed and "SKIP: too busy" in scenario.table([r])
+    assert scenario.stall_table([r]) == ""

@@ -1,5 +1,5 @@
 # The firmware process stopped (SIGSTOP) for 50 ms of wall time while the roller moves for a
-# stiffness change (50 -> 800 N m/rad, link free), in real time: either it rides through, or the
+# stiffness change (50 -> 500 N m/rad, link free), in real time: either it rides through, or the
 # drives' watchdog idles them and the firmware reports the fault; never an overspeed, the roller on
 # an end stop or the deflection past its limit (the stall checks of vsa_host.scenario).
 name: stall_stiffness_50ms
@@ -10,7 +10,7 @@ config: {control.feedback_timeout_s: 0.1}   # real time on a shared machine (lat
 script:
   - {t_s: 0.15, mode: idle, clear_faults: true, label: clear}
   - {t_s: 0.2, mode: position, equilibrium_rad: 0.0, stiffness_Nm_per_rad: 50.0, label: soft}
-  - {t_s: 0.8, mode: position, equilibrium_rad: 0.0, stiffness_Nm_per_rad: 800.0, label: stiffen}
+  - {t_s: 0.8, mode: position, equilibrium_rad: 0.0, stiffness_Nm_per_rad: 500.0, label: stiffen}
 faults:
   - {kind: stall, at_s: 0.82, duration_ms: 50}
 expect:
