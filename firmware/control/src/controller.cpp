@@ -19,7 +19,7 @@ ConfigError CheckControlConfig(const ActuatorConfig& c) {
     return {"control.sweep_period_min_s", "must be < sweep_period_max_s"};
   }
   if (DelayStates(k.motor1_feedback_latency_s, 1.0 / k.rate_hz) < 0) {
-    return {"control.motor1_feedback_latency_s", "must be at most 8 control periods (8 / rate_hz)"};
+    return {"control.motor1_feedback_latency_s", "must be at most 4 control periods (4 / rate_hz)"};
   }
   if (k.feedback_timeout_s * k.rate_hz < 1.0 - 1e-9) {
     return {"control.feedback_timeout_s", "must be at least one period, 1 / rate_hz"};

@@ -159,9 +159,9 @@ TEST(ControllerConfigTest, TheDefaultConfigIsAccepted) {
   c.control.feedback_timeout_s = 0.5 / c.control.rate_hz;
   EXPECT_STREQ(CheckControlConfig(c).field, "control.feedback_timeout_s");
   c = ActuatorConfig{};
-  c.control.motor1_feedback_latency_s = 8.5 / c.control.rate_hz;  // more torques in flight than designed for
+  c.control.motor1_feedback_latency_s = 4.5 / c.control.rate_hz;  // more torques in flight than designed for
   EXPECT_STREQ(CheckControlConfig(c).field, "control.motor1_feedback_latency_s");
-  c.control.motor1_feedback_latency_s = 8.0 / c.control.rate_hz;
+  c.control.motor1_feedback_latency_s = 4.0 / c.control.rate_hz;
   EXPECT_TRUE(CheckControlConfig(c).ok());
 }
 

@@ -115,8 +115,8 @@ TEST(DelayStatesTest, CountsTheTorquesInFlight) {
   EXPECT_EQ(DelayStates(0.001, 0.001), 1);
   EXPECT_EQ(DelayStates(0.0015, 0.001), 2);  // a part period still needs the older torque
   EXPECT_EQ(DelayStates(0.003, 0.001), 3);
-  EXPECT_EQ(DelayStates(0.008, 0.001), kMaxDelayPeriods);
-  EXPECT_EQ(DelayStates(0.0081, 0.001), -1);
+  EXPECT_EQ(DelayStates(0.004, 0.001), kMaxDelayPeriods);
+  EXPECT_EQ(DelayStates(0.0041, 0.001), -1);
   EXPECT_EQ(DelayStates(-0.001, 0.001), -1);
   EXPECT_EQ(DelayStates(std::nan(""), 0.001), -1);
 }
@@ -165,9 +165,9 @@ TEST_F(GainScheduleTest, DesignsForOneToThreePeriodsStabiliseTheirDelayedModels)
 }
 
 TEST_F(GainScheduleTest, RefusesADelayBeyondWhatItDesignsFor) {
-  EXPECT_FALSE(GainSchedule(params_, weights_, 10.0, 100.0, kDt_s, 0.0095).ok());
+  EXPECT_FALSE(GainSchedule(params_, weights_, 10.0, 100.0, kDt_s, 0.0045).ok());
   EXPECT_FALSE(GainSchedule(params_, weights_, 10.0, 100.0, kDt_s, -0.001).ok());
-  EXPECT_EQ(GainSchedule(params_, weights_, 10.0, 100.0, kDt_s, 0.0095).At(50.0).size(), 5);
+  EXPECT_EQ(GainSchedule(params_, weights_, 10.0, 100.0, kDt_s, 0.0045).At(50.0).size(), 5);
 }
 
 }  // namespace

@@ -56,7 +56,7 @@ control:                    # the firmware's cycle (vsa/config/control_config.h)
   lqr_integral_rad_s: 0.0005
   lqr_torque_Nm: 2.0
   motor1_integral_limit_Nm: 50.0
-  motor1_feedback_latency_s: 0.001  # the loop delay motor 1's LQR is designed for: feedback age + transport (<= 8 periods)
+  motor1_feedback_latency_s: 0.001  # the loop delay motor 1's LQR is designed for: feedback age + transport (<= 4 periods)
   speed_foldback_fraction: 0.98
   link_load_observer_hz: 20.0
   stiffness_slew_Nm_per_rad_per_s: 20000.0

@@ -36,7 +36,7 @@ struct ControlConfig {
   double motor1_integral_limit_Nm = 50.0;  ///< anti-windup: bound on the integral's torque share
   double motor1_feedback_latency_s = 0.001;  ///< motor 1's loop delay the LQR is designed for: the
                                              ///< feedback's age plus the transport to the drive
-                                             ///< (at most 8 periods)
+                                             ///< (at most 4 periods)
   double speed_foldback_fraction = 0.98;   ///< torque folds back from this fraction of a speed limit
   double link_load_observer_hz = 20.0;     ///< bandwidth of the link's external-torque estimate;
                                            ///< 0 = off (the integral alone then takes the load)

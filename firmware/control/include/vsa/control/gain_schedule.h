@@ -30,7 +30,7 @@ struct LqrWeights {
 
 /// The longest loop delay the design takes, in control periods (the torques still in flight are
 /// states: this many at most).
-inline constexpr int kMaxDelayPeriods = 8;
+inline constexpr int kMaxDelayPeriods = 4;  // 4 ms at 1 kHz; more states cost the design stack (on an MCU) as their square
 /// The measured states: [q_m1 - r_m, dq_m1 - dr_m, q_l - r_l, dq_l - dr_l, integral of (q_m1 - r_m)].
 inline constexpr int kMeasuredStates = 5;
 inline constexpr int kMaxLqrStates = kMeasuredStates + kMaxDelayPeriods;
