@@ -73,10 +73,6 @@ MotorCommand Controller::Update(const Feedback& feedback, double dt_s) {
 
   MotorCommand out;  // idle: zero torque, disabled
   if (status_.mode != Mode::kIdle) {
-    // A stall (this loop held up past four periods) left the roller running on the drive's last
-    // torque while its profile stood still: the profile restarts from where the roller is, so the
-    // servo brakes it there instead of driving it on past the profile.
-    if (period_s > 4.0 * nominal_period_s_) roller_.Reset(status_.q_m2_rad);
     ShapeSetpoints(loop_dt_s);
     out = RunLoops(loop_dt_s);
   }
