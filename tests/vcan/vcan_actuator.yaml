@@ -60,6 +60,7 @@ control:                    # the firmware's cycle (vsa/config/control_config.h)
   lqr_integral_rad_s: 0.0005
   lqr_torque_Nm: 2.0
   motor1_integral_limit_Nm: 50.0
+  motor1_feedback_latency_s: 0.002  # one period at 500 Hz: the loop delay motor 1's LQR is designed for
   speed_foldback_fraction: 0.98
   link_load_observer_hz: 20.0
   stiffness_slew_Nm_per_rad_per_s: 20000.0
@@ -67,6 +68,7 @@ control:                    # the firmware's cycle (vsa/config/control_config.h)
   roller_torque_fraction: 0.95
   motor2_bandwidth_rad_per_s: 250.0
   motor2_damping_ratio: 0.8
+  roller_servo: 2                   # motor 2's position loop: 1 host (torque each cycle), 2 the drive's position mode
   roller_delta_filter_hz: 20.0      # low-pass on the deflection the stiffness inverse sees (0 off)
   roller_target_deadband_m: 5.0e-6  # steady stiffness: the roller target moves past this band only
   deflection_use_fraction: 0.9
