@@ -14,18 +14,16 @@ LCM in a private network namespace (the harness of lcm_scenarios.py).
 """
 from __future__ import annotations
 
-import argparse
 import hashlib
 import re
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import lcm_scenarios as base
 from lcm_scenarios import CONFIG, FIRMWARE, PLANT, SIM_CONFIG, Rig, check
-from vsa_host import lcm_util, netns
+from vsa_host import lcm_util
 from vsa_host.paths import BUILD, ROOT
 
 BUILD_INFO = BUILD / "build_info" / "vsa" / "app" / "build_info.h"
@@ -210,35 +208,5 @@ def scenario_named_session(workdir: Path) -> None:
 SCENARIOS = {"identity": scenario_identity, "two_named": scenario_two_named, "named_session": scenario_named_session}
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--scenario", required=True, choices=sorted(SCENARIOS))
-    parser.add_argument("--keep", action="store_true", help="keep the work folder with the processes' logs")
-    args = parser.parse_args()
-    for binary in (FIRMWARE, PLANT):
-        if not binary.exists():
-            print(f"lcm_identity: {binary} is not built", file=sys.stderr)
-            return 2
-    try:
-        netns.ensure_private()
-    except netns.NetnsError as e:
-        print(f"SKIP {args.scenario}: {e} (needs root for unshare -n)", file=sys.stderr)
-        return base.SKIP
-    base.T = lcm_util.types()
-    workdir = Path(tempfile.mkdtemp(prefix=f"vsa_identity_{args.scenario}_"))
-    start = time.monotonic()
-    try:
-        SCENARIOS[args.scenario](workdir)
-    except (AssertionError, TimeoutError) as e:
-        print(f"FAIL {args.scenario}: {e}\n(logs in {workdir})", file=sys.stderr)
-        for log in sorted(workdir.rglob("*.log")):
-            print(f"--- {log.relative_to(workdir)}\n{log.read_text()[-3000:]}", file=sys.stderr)
-        return 1
-    print(f"PASS {args.scenario} ({time.monotonic() - start:.1f} s)")
-    if not args.keep:
-        subprocess.run(["rm", "-rf", str(workdir)])
-    return 0
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(base.main(SCENARIOS, __doc__, prefix="vsa_identity_"))

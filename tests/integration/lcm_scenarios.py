@@ -578,14 +578,17 @@ def scenario_signed_probe(workdir: Path) -> None:
 SCENARIOS = {name[len("scenario_"):]: fn for name, fn in globals().items() if name.startswith("scenario_")}
 
 
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--scenario", required=True, choices=sorted(SCENARIOS))
+def main(scenarios: dict | None = None, doc: str | None = None, prefix: str = "vsa_") -> int:
+    """Runs one scenario of `scenarios` (default: this file's) named by --scenario: exit 0 pass,
+    1 fail (with the processes' logs), 2 not built, SKIP without a private network namespace."""
+    scenarios = SCENARIOS if scenarios is None else scenarios
+    parser = argparse.ArgumentParser(description=doc or __doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--scenario", required=True, choices=sorted(scenarios))
     parser.add_argument("--keep", action="store_true", help="keep the work folder with the processes' logs")
     args = parser.parse_args()
     for binary in (FIRMWARE, PLANT):
         if not binary.exists():
-            print(f"lcm_scenarios: {binary} is not built", file=sys.stderr)
+            print(f"{Path(sys.argv[0]).stem}: {binary} is not built", file=sys.stderr)
             return 2
     try:
         netns.ensure_private()
@@ -595,10 +598,10 @@ def main() -> int:
         return SKIP
     global T
     T = lcm_util.types()
-    workdir = Path(tempfile.mkdtemp(prefix=f"vsa_{args.scenario}_"))
+    workdir = Path(tempfile.mkdtemp(prefix=f"{prefix}{args.scenario}_"))
     start = time.monotonic()
     try:
-        SCENARIOS[args.scenario](workdir)
+        scenarios[args.scenario](workdir)
     except (AssertionError, TimeoutError) as e:
         print(f"FAIL {args.scenario}: {e}\n{udp_receive_errors()}\n(logs in {workdir})", file=sys.stderr)
         for log in sorted(workdir.rglob("*.log")):
