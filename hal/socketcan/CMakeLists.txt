@@ -19,4 +19,4 @@ target_link_libraries(vsa_hal_socketcan PUBLIC vsa::odrive_master vsa::hal_inter
 # Our codec on the command line: the DBC test's way into our bytes.
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(vsa_can_codec_tool tools/can_codec_tool.cpp)
-target_link_libraries(vsa_can_codec_tool PRIVATE vsa::odrive_master CLI11::CLI11 vsa::warnings)
+target_link_libraries(vsa_can_codec_tool PRIVATE vsa::odrive_master vsa::hal_socketcan vsa::config_yaml CLI11::CLI11 vsa::warnings)

@@ -194,7 +194,7 @@ def test_our_enum_names_are_the_dbc_value_tables(db, codec):
     assert tables["known_error_bits"] == sum(dbc_errors)
 
 
-def test_what_the_master_sends_means_torque_control_in_closed_loop(db, codec):
+def test_what_the_master_sends_means_the_right_modes_in_closed_loop(db, codec):
     """Bring-up then Stop, decoded with the DBC's value tables: the right modes and states."""
     frames = subprocess.run([str(codec.path), "master-frames"], capture_output=True, text=True,
                             check=True, timeout=60).stdout.split()
@@ -213,10 +213,18 @@ def test_what_the_master_sends_means_torque_control_in_closed_loop(db, codec):
         by_name.setdefault(name, []).append(values)
     for node in (1, 2, 3):
         assert f"Axis{node}_Clear_Errors" in by_name
-    for node in (1, 2):
+    # Motor 1 in torque control; motor 2 (the roller servo in the drive, the default) in position
+    # control with its gains set first.
+    for node, control in ((1, "TORQUE_CONTROL"), (2, "POSITION_CONTROL")):
         (mode,) = by_name[f"Axis{node}_Set_Controller_Mode"]
-        assert str(mode["Control_Mode"]) == "TORQUE_CONTROL"
+        assert str(mode["Control_Mode"]) == control
         assert str(mode["Input_Mode"]) == "PASSTHROUGH"
+    (pos_gain,) = by_name["Axis2_Set_Pos_Gain"]
+    assert pos_gain["Pos_Gain"] == pytest.approx(250.0 / 1.6, rel=1e-6)
+    (vel_gains,) = by_name["Axis2_Set_Vel_Gains"]
+    assert vel_gains["Vel_Gain"] == pytest.approx(2 * 0.8 * 250.0 * 5e-6 * 2 * math.pi, rel=1e-6)
+    assert "Axis1_Set_Pos_Gain" not in by_name
+    for node in (1, 2):
         states = [str(v["Axis_Requested_State"]) for v in by_name[f"Axis{node}_Set_Axis_State"]]
         assert states == ["CLOSED_LOOP_CONTROL", "IDLE"]  # bring-up, then Stop
         assert all(v["Input_Torque"] == 0.0 for v in by_name[f"Axis{node}_Set_Input_Torque"])

@@ -35,7 +35,10 @@ const char* CanNodeName(int index) {
   }
 }
 
-OdriveMaster::OdriveMaster(const CanBusConfig& config, const CanDriveSetup& setup) : config_(config), setup_(setup) {
+OdriveMaster::OdriveMaster(const CanBusConfig& config, const CanDriveSetup& setup)
+    : config_(config),
+      setup_(setup),
+      motor2_period_us_(static_cast<std::uint64_t>(std::llround(1e6 / config.master.motor2_command_rate_hz))) {
   nodes_[kMotor1Node].node_id = static_cast<std::uint8_t>(config.nodes.motor1_node_id);
   nodes_[kMotor2Node].node_id = static_cast<std::uint8_t>(config.nodes.motor2_node_id);
   nodes_[kLinkNode].node_id = static_cast<std::uint8_t>(config.nodes.link_node_id);
@@ -129,10 +132,21 @@ void OdriveMaster::RequestClosedLoop(std::uint64_t now_us, Frames* out) {
   }
   const odrive::SetControllerMode mode{static_cast<std::uint32_t>(odrive::ControlMode::kTorque),
                                        static_cast<std::uint32_t>(odrive::InputMode::kPassthrough)};
+  const odrive::SetControllerMode position{static_cast<std::uint32_t>(odrive::ControlMode::kPosition),
+                                           static_cast<std::uint32_t>(odrive::InputMode::kPassthrough)};
   const odrive::SetAxisState closed_loop{static_cast<std::uint32_t>(AxisState::kClosedLoopControl)};
-  for (const CanNodeView& n : nodes_) {
-    if (n.is_motor) out->Push(odrive::Encode(n.node_id, mode));
+  out->Push(odrive::Encode(nodes_[kMotor1Node].node_id, mode));
+  if (setup_.motor2_position_mode) {
+    // The roller servo in the drive: its gains, then position control (entering closed loop
+    // holds the position where it is until the first Set_Input_Pos).
+    const std::uint8_t id = nodes_[kMotor2Node].node_id;
+    out->Push(odrive::Encode(id, odrive::SetPosGain{setup_.motor2_pos_gain}));
+    out->Push(odrive::Encode(id, odrive::SetVelGains{setup_.motor2_vel_gain, setup_.motor2_vel_integrator_gain}));
+    out->Push(odrive::Encode(id, position));
+  } else {
+    out->Push(odrive::Encode(nodes_[kMotor2Node].node_id, mode));
   }
+  next_motor2_us_ = now_us;
   for (const CanNodeView& n : nodes_) {
     if (n.is_motor) out->Push(odrive::Encode(n.node_id, closed_loop));
   }
@@ -231,9 +245,19 @@ OdriveMaster::BringupStatus OdriveMaster::StepBringup(std::uint64_t now_us, Fram
   return BringupStatus::kFailed;
 }
 
+// Motor 2's estimates come at their own (lower) rate with the roller servo in the drive: fresh
+// while younger than two of their periods.
+bool OdriveMaster::Motor2Fresh(std::uint64_t now_us) const {
+  const CanNodeView& n = nodes_[kMotor2Node];
+  if (n.estimate_fresh) return true;
+  if (!setup_.motor2_position_mode || n.estimates == 0) return false;
+  return !Expired(n.estimate_us, now_us, 2.0 / config_.drives.motor2_encoder_rate_hz);
+}
+
 bool OdriveMaster::HaveFreshEstimates() const {
-  for (const CanNodeView& n : nodes_) {
-    if (!n.estimate_fresh) return false;
+  for (int i = 0; i < kCanNodeCount; ++i) {
+    if (i == kMotor2Node && setup_.motor2_position_mode) continue;  // it does not pace the cycle
+    if (!nodes_[i].estimate_fresh) return false;
   }
   return true;
 }
@@ -246,7 +270,7 @@ void OdriveMaster::Fill(std::uint64_t now_us, Feedback* fb) {
     CanNodeView& n = nodes_[i];
     axes[i]->position_rad = static_cast<double>(n.estimate.pos_rev) * kTwoPi;
     axes[i]->velocity_rad_per_s = static_cast<double>(n.estimate.vel_rev_per_s) * kTwoPi;
-    if (!n.estimate_fresh) health |= kHealthFeedbackStale;
+    if (i == kMotor2Node ? !Motor2Fresh(now_us) : !n.estimate_fresh) health |= kHealthFeedbackStale;
     const double timeout_s = config_.master.heartbeat_timeout_s;
     if (n.estimates == 0 || Expired(n.estimate_us, now_us, timeout_s) || n.heartbeats == 0 ||
         Expired(n.heartbeat_us, now_us, timeout_s)) {
@@ -281,12 +305,34 @@ void OdriveMaster::Command(const MotorCommand& command, std::uint64_t now_us, Fr
     }
     closed_loop_requested_ = false;
   }
-  if (command.enable) {
+  if (command.enable && setup_.motor2_position_mode) {
+    out->Push(odrive::Encode(nodes_[kMotor1Node].node_id, odrive::SetInputTorque{FiniteOrZero(command.motor1_torque_Nm)}));
+    if (now_us >= next_motor2_us_) {
+      PushMotor2Position(command, out);
+      next_motor2_us_ += motor2_period_us_;
+      if (next_motor2_us_ <= now_us) next_motor2_us_ = now_us + motor2_period_us_;  // fell behind
+    }
+  } else if (command.enable) {
     PushTorques(command.motor1_torque_Nm, command.motor2_torque_Nm, out);
   } else {
     PushTorques(0.0, 0.0, out);
     ClearDriveErrorsWhileIdle(out);
   }
+}
+
+void OdriveMaster::PushMotor2Position(const MotorCommand& command, Frames* out) {
+  const std::uint8_t id = nodes_[kMotor2Node].node_id;
+  if (command.motor2_mode != Motor2Mode::kPosition || !std::isfinite(command.motor2_pos_rad)) {
+    // No target this cycle (cannot happen with the roller servo in the drive): keep the drive's
+    // own target, with the torque as feed-forward.
+    out->Push(odrive::Encode(id, odrive::SetInputTorque{FiniteOrZero(command.motor2_torque_Nm)}));
+    return;
+  }
+  odrive::SetInputPos m;
+  m.input_pos_rev = static_cast<float>(command.motor2_pos_rad / kTwoPi);
+  m.vel_ff_counts = odrive::ToFeedForwardCounts(command.motor2_vel_ff_rad_per_s / kTwoPi, config_.drives.input_vel_scale);
+  m.torque_ff_counts = odrive::ToFeedForwardCounts(command.motor2_torque_Nm, config_.drives.input_torque_scale);
+  out->Push(odrive::Encode(id, m));
 }
 
 // A drive keeps its error until it is told Clear_Errors. While the controller has the drives

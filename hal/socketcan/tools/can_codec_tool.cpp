@@ -7,6 +7,8 @@
 //   decode III#HEXDATA                     ->  {"status": "ok", "message": ..., "node": N, "signals": {...}}
 //   messages                               ->  the message names this codec knows, space separated
 //   tables                                 ->  {"Axis_State": {"0": "UNDEFINED", ...}, "Axis_Error": {...}}
+//   budget CAN_CONFIG ACTUATOR_CONFIG RATE ->  {"frames_per_s": {...by kind}, "frames_per_cycle", "load",
+//                                              "max_rate_hz_at_90": ...}: the bus schedule (BusBudget)
 //   master-frames                          ->  the frames OdriveMaster sends at bring-up, then at Stop,
 //                                              one a line (default node ids and actuator limits)
 // MESSAGE and Signal are the DBC's names without the "AxisN_" prefix (Heartbeat, Axis_Error, ...).
@@ -25,6 +27,8 @@
 
 #include "vsa/can/odrive_codec.h"
 #include "vsa/can/odrive_master.h"
+#include "vsa/config_yaml/config_file.h"
+#include "vsa/hal/socketcan/can_bus_config_file.h"
 
 namespace {
 
@@ -282,7 +286,8 @@ std::string Tables() {
 std::string MasterFrames() {
   const CanBusConfig config;
   // The default actuator's limits (host_tools/config/default_actuator.yaml): motor 1 20 rad/s and
-  // 30 N·m at 2 N·m/A, motor 2 600 rad/s and 0.1 N·m at 0.02 N·m/A.
+  // 30 N·m at 2 N·m/A, motor 2 600 rad/s and 0.1 N·m at 0.02 N·m/A, 5e-6 kg·m², its roller servo
+  // in the drive (250 rad/s, damping 0.8: the ControlConfig defaults).
   ActuatorConfig actuator;
   actuator.motor1.speed_limit_rad_per_s = 20.0;
   actuator.motor1.torque_limit_Nm = 30.0;
@@ -290,6 +295,7 @@ std::string MasterFrames() {
   actuator.motor2.speed_limit_rad_per_s = 600.0;
   actuator.motor2.torque_limit_Nm = 0.1;
   actuator.motor2.torque_constant_Nm_per_A = 0.02;
+  actuator.motor2.inertia_kgm2 = 5e-6;
   OdriveMaster master(config, DriveSetupFor(actuator));
   const std::uint8_t ids[3] = {static_cast<std::uint8_t>(config.nodes.motor1_node_id),
                                static_cast<std::uint8_t>(config.nodes.motor2_node_id),
@@ -304,13 +310,38 @@ std::string MasterFrames() {
   return out;
 }
 
+// The bus schedule of a CAN bus config and an actuator config at a control rate.
+std::string Budget(const std::vector<std::string>& words) {
+  if (words.size() != 4) throw ToolError{"budget needs CAN_CONFIG ACTUATOR_CONFIG RATE_HZ"};
+  const CanBusConfigLoad bus = LoadCanBusConfig(words[1]);
+  if (!bus.ok) throw ToolError{bus.error};
+  const ConfigLoad actuator = LoadActuatorConfig(words[2]);
+  if (!actuator.ok) throw ToolError{actuator.error};
+  const double rate_hz = ParseFloat(words[3], "RATE_HZ");
+  if (!(rate_hz > 0.0)) throw ToolError{"RATE_HZ must be > 0, got " + words[3]};
+  const CanDriveSetup setup = DriveSetupFor(actuator.config);
+  const BusBudget b = ComputeBusBudget(bus.config, setup, rate_hz);
+  char buf[768];
+  std::snprintf(buf, sizeof buf,
+                "{\"rate_hz\": %.17g, \"frames_per_s\": {\"motor1_command\": %.17g, \"motor2_command\": %.17g, "
+                "\"motor1_estimates\": %.17g, \"motor2_estimates\": %.17g, \"link_estimates\": %.17g, "
+                "\"torques\": %.17g, \"heartbeats\": %.17g}, \"total_frames_per_s\": %.17g, "
+                "\"frames_per_cycle\": %.17g, \"load\": %.17g, \"max_rate_hz_at_90\": %.17g, "
+                "\"motor2_position_mode\": %s}",
+                rate_hz, b.motor1_command, b.motor2_command, b.motor1_estimates, b.motor2_estimates, b.link_estimates,
+                b.torques, b.heartbeats, b.frames_per_s(), b.frames_per_cycle(), b.load(),
+                MaxControlRateHz(bus.config, setup, 0.9), setup.motor2_position_mode ? "true" : "false");
+  return buf;
+}
+
 std::string Answer(const std::vector<MessageSpec>& messages, const std::vector<std::string>& words) {
   if (words.empty()) {
-    throw ToolError{"empty request (allowed: encode, request, decode, messages, tables, master-frames)"};
+    throw ToolError{"empty request (allowed: encode, request, decode, messages, tables, master-frames, budget)"};
   }
   const std::string& verb = words[0];
   if (verb == "tables") return Tables();
   if (verb == "master-frames") return MasterFrames();
+  if (verb == "budget") return Budget(words);
   if (verb == "messages") {
     std::string out;
     for (const auto& m : messages) out += std::string(out.empty() ? "" : " ") + m.name;
@@ -334,7 +365,7 @@ std::string Answer(const std::vector<MessageSpec>& messages, const std::vector<s
     }
     return "{\"status\": \"unknown command id\", \"node\": " + std::to_string(NodeOf(frame.id)) + "}";
   }
-  throw ToolError{"unknown request '" + verb + "' (allowed: encode, request, decode, messages, tables, master-frames)"};
+  throw ToolError{"unknown request '" + verb + "' (allowed: encode, request, decode, messages, tables, master-frames, budget)"};
 }
 
 std::vector<std::string> Split(const std::string& line) {

@@ -36,6 +36,8 @@ DriveBank::DriveBank(const CanBusConfig& bus, DriveTiming timing, double step_s,
       encoder_period_us_(PeriodUs(bus.drives.encoder_rate_hz)),
       torques_period_us_(PeriodUs(bus.drives.torques_rate_hz)),
       torques_every_steps_(StepsPerMessage(step_s, bus.drives.torques_rate_hz)),
+      motor2_encoder_period_us_(PeriodUs(bus.drives.motor2_encoder_rate_hz)),
+      motor2_encoder_every_steps_(StepsPerMessage(step_s, bus.drives.motor2_encoder_rate_hz)),
       plant_(plant),
       nodes_{OdriveAxisEmulator(static_cast<std::uint8_t>(bus.nodes.motor1_node_id), true, bus.drives),
              OdriveAxisEmulator(static_cast<std::uint8_t>(bus.nodes.motor2_node_id), true, bus.drives),
@@ -55,6 +57,7 @@ void DriveBank::Reset(std::uint64_t now_us) {
   for (int i = 0; i < kNodes; ++i) torque_inputs_at_step_[i] = nodes_[i].torque_inputs();
   next_tick_us_ = now_us + step_us_;
   next_encoder_us_ = now_us;
+  next_motor2_encoder_us_ = now_us;
   next_torques_us_ = now_us;
   const sim::SensorReadings fb = plant_->Sense();
   nodes_[0].SetMeasurement(fb.motor1, fb.motor1_torque_Nm);
@@ -67,6 +70,11 @@ sim::DriveInput DriveBank::Command() const {
   command.motor1_torque_Nm = nodes_[0].torque_setpoint_Nm();
   command.motor2_torque_Nm = nodes_[1].torque_setpoint_Nm();
   command.enable = nodes_[0].closed_loop() || nodes_[1].closed_loop();
+  if (nodes_[1].closed_loop() && nodes_[1].position_control()) {
+    command.motor2_mode = sim::DriveMode::kPosition;
+    command.motor2_pos_rad = nodes_[1].input_pos_rad();
+    command.motor2_vel_ff_rad_per_s = nodes_[1].input_vel_rad_per_s();
+  }
   return command;
 }
 
@@ -81,6 +89,12 @@ void DriveBank::SyncDrives() {
       limits_applied_[i] = n.limits_received();
       plant_->SetDriveLimits(i, static_cast<double>(n.limits().velocity_limit_rev_per_s) * kTwoPi,
                              static_cast<double>(n.limits().current_limit_A));
+    }
+    if (n.gains_received() != gains_applied_[i]) {
+      gains_applied_[i] = n.gains_received();
+      auto per_rad = [](float per_rev) { return per_rev < 0.0f ? -1.0 : static_cast<double>(per_rev) / kTwoPi; };
+      plant_->SetDriveGains(i, static_cast<double>(n.pos_gain()), per_rad(n.vel_gains().vel_gain),
+                            per_rad(n.vel_gains().vel_integrator_gain));
     }
     if (!n.closed_loop()) plant_->ClearDriveErrors(i);
   }
@@ -100,13 +114,14 @@ void DriveBank::StepPlant(double dt_s) {
   ++stats_.steps;
 }
 
-void DriveBank::PushCyclic(bool estimates, bool torques, DriveFrames* out) {
+void DriveBank::PushCyclic(bool estimates, bool motor2_estimates, bool torques, DriveFrames* out) {
   for (int i = 0; i < kNodes; ++i) {
+    const bool this_estimate = i == 1 ? motor2_estimates : estimates;
     if (silent(i)) continue;
     const sim::FaultEvent* drop = faults_ != nullptr ? faults_->Active(sim::FaultKind::kDrop, fault_cycle_, i) : nullptr;
     const bool dropped = drop != nullptr && sim::FaultChance(faults_->seed, 1u + static_cast<std::uint64_t>(i),
                                                              fault_cycle_, drop->value);
-    if (estimates && !dropped) nodes_[i].PushEstimates(out);
+    if (this_estimate && !dropped) nodes_[i].PushEstimates(out);
     if (torques && nodes_[i].has_motor()) nodes_[i].PushTorques(out);
   }
 }
@@ -129,6 +144,8 @@ void DriveBank::OnFrame(const CanFrame& frame, std::uint64_t now_us, DriveFrames
   bool any_motor = false;
   for (int i = 0; i < kNodes; ++i) {
     if (!nodes_[i].has_motor() || silent(i)) continue;
+    // A motor in position control is fed at its own (lower) rate: it does not pace the steps.
+    if (nodes_[i].closed_loop() && nodes_[i].position_control()) continue;
     any_motor = true;
     if (nodes_[i].torque_inputs() == torque_inputs_at_step_[i]) return;
   }
@@ -136,7 +153,8 @@ void DriveBank::OnFrame(const CanFrame& frame, std::uint64_t now_us, DriveFrames
   for (int i = 0; i < kNodes; ++i) torque_inputs_at_step_[i] = nodes_[i].torque_inputs();
   plant_->SetCycle(fault_cycle_);
   StepPlant(step_s_);
-  PushCyclic(true, torques_every_steps_ != 0 && stats_.steps % torques_every_steps_ == 0, out);
+  PushCyclic(true, motor2_encoder_every_steps_ != 0 && stats_.steps % motor2_encoder_every_steps_ == 0,
+             torques_every_steps_ != 0 && stats_.steps % torques_every_steps_ == 0, out);
 }
 
 void DriveBank::Advance(std::uint64_t now_us, DriveFrames* out) {
@@ -153,10 +171,14 @@ void DriveBank::Advance(std::uint64_t now_us, DriveFrames* out) {
       next_tick_us_ += step_us_;
     }
     const bool estimates = encoder_period_us_ != 0 && now_us >= next_encoder_us_;
+    const bool motor2_estimates = motor2_encoder_period_us_ != 0 && now_us >= next_motor2_encoder_us_;
     const bool torques = torques_period_us_ != 0 && now_us >= next_torques_us_;
     if (estimates) next_encoder_us_ = NextDue(next_encoder_us_, encoder_period_us_, now_us);
+    if (motor2_estimates) {
+      next_motor2_encoder_us_ = NextDue(next_motor2_encoder_us_, motor2_encoder_period_us_, now_us);
+    }
     if (torques) next_torques_us_ = NextDue(next_torques_us_, torques_period_us_, now_us);
-    PushCyclic(estimates, torques, out);
+    PushCyclic(estimates, motor2_estimates, torques, out);
   }
   for (int i = 0; i < kNodes; ++i) {
     if (silent(i)) {
@@ -176,6 +198,7 @@ std::uint64_t DriveBank::NextDeadlineUs() const {
   if (timing_ == DriveTiming::kRealTime) {
     if (next_tick_us_ < next) next = next_tick_us_;
     if (encoder_period_us_ != 0 && next_encoder_us_ < next) next = next_encoder_us_;
+    if (motor2_encoder_period_us_ != 0 && next_motor2_encoder_us_ < next) next = next_motor2_encoder_us_;
     if (torques_period_us_ != 0 && next_torques_us_ < next) next = next_torques_us_;
   }
   return next;

@@ -120,6 +120,10 @@ class PlantAdapter final : public DrivenPlant {
   void SetDriveLimits(int motor, double vel_limit_rad_per_s, double current_limit_A) override {
     plant_->SetDriveLimits(motor, vel_limit_rad_per_s, current_limit_A);
   }
+  void SetDriveGains(int motor, double pos_gain_per_s, double vel_gain_Nm_per_rad_per_s,
+                     double vel_integrator_gain_Nm_per_rad) override {
+    plant_->SetDriveGains(motor, pos_gain_per_s, vel_gain_Nm_per_rad_per_s, vel_integrator_gain_Nm_per_rad);
+  }
   std::uint32_t DriveError(int motor) const override { return plant_->drive_error(motor); }
   void ClearDriveErrors(int motor) override { plant_->ClearDriveErrors(motor); }
 

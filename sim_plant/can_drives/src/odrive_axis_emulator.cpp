@@ -25,7 +25,9 @@ OdriveAxisEmulator::OdriveAxisEmulator(std::uint8_t node_id, bool has_motor, con
     : node_id_(node_id),
       has_motor_(has_motor),
       heartbeat_period_us_(PeriodUs(drives.heartbeat_rate_hz)),
-      watchdog_(drives.watchdog_timeout_s) {}
+      watchdog_(drives.watchdog_timeout_s),
+      input_vel_scale_(drives.input_vel_scale),
+      input_torque_scale_(drives.input_torque_scale) {}
 
 void OdriveAxisEmulator::Reset(std::uint64_t now_us) {
   state_ = AxisState::kIdle;
@@ -35,6 +37,7 @@ void OdriveAxisEmulator::Reset(std::uint64_t now_us) {
   active_errors_ = persistent_errors_;
   disarm_reason_ = persistent_errors_;
   input_torque_Nm_ = 0.0f;
+  input_pos_rad_ = input_vel_rad_per_s_ = 0.0;
   watchdog_.Feed(now_us);
   next_heartbeat_us_ = now_us;
 }
@@ -77,8 +80,15 @@ void OdriveAxisEmulator::RequestState(std::uint32_t requested) {
       procedure_result_ = static_cast<std::uint8_t>(odrive::ProcedureResult::kSuccess);
       return;
     case AxisState::kClosedLoopControl:
-      if (has_motor_ && active_errors_ == 0 && control_mode_ == odrive::ControlMode::kTorque &&
+      if (has_motor_ && active_errors_ == 0 &&
+          (control_mode_ == odrive::ControlMode::kTorque || control_mode_ == odrive::ControlMode::kPosition) &&
           input_mode_ == odrive::InputMode::kPassthrough) {
+        if (state_ != AxisState::kClosedLoopControl && position_control()) {
+          // Entering closed loop in position control holds where the shaft is.
+          input_pos_rad_ = measurement_.position_rad;
+          input_vel_rad_per_s_ = 0.0;
+          input_torque_Nm_ = 0.0f;
+        }
         state_ = AxisState::kClosedLoopControl;
         procedure_result_ = static_cast<std::uint8_t>(odrive::ProcedureResult::kSuccess);
         return;
@@ -121,6 +131,40 @@ bool OdriveAxisEmulator::OnFrame(const CanFrame& frame, std::uint64_t now_us, Dr
       watchdog_.Feed(now_us);
       ++torque_inputs_;
       if (closed_loop()) input_torque_Nm_ = m.torque_Nm;
+      return true;
+    }
+    case Cmd::kSetInputPos: {
+      odrive::SetInputPos m;
+      if (odrive::Decode(frame, &m) != DecodeStatus::kOk || !std::isfinite(m.input_pos_rev) || !has_motor_) {
+        return Ignore();
+      }
+      watchdog_.Feed(now_us);
+      ++pos_inputs_;
+      if (closed_loop()) {
+        input_pos_rad_ = static_cast<double>(m.input_pos_rev) * kTwoPi;
+        input_vel_rad_per_s_ = m.vel_ff_counts / input_vel_scale_ * kTwoPi;
+        input_torque_Nm_ = static_cast<float>(m.torque_ff_counts / input_torque_scale_);
+      }
+      return true;
+    }
+    case Cmd::kSetPosGain: {
+      odrive::SetPosGain m;
+      if (odrive::Decode(frame, &m) != DecodeStatus::kOk || !has_motor_ || !(m.pos_gain >= 0.0f) ||
+          !std::isfinite(m.pos_gain)) {
+        return Ignore();
+      }
+      pos_gain_ = m.pos_gain;
+      ++gains_received_;
+      return true;
+    }
+    case Cmd::kSetVelGains: {
+      odrive::SetVelGains m;
+      if (odrive::Decode(frame, &m) != DecodeStatus::kOk || !has_motor_ || !(m.vel_gain >= 0.0f) ||
+          !(m.vel_integrator_gain >= 0.0f) || !std::isfinite(m.vel_gain) || !std::isfinite(m.vel_integrator_gain)) {
+        return Ignore();
+      }
+      vel_gains_ = m;
+      ++gains_received_;
       return true;
     }
     case Cmd::kSetAxisState: {

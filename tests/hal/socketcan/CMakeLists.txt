@@ -5,6 +5,7 @@ vsa_add_gtest(odrive_codec_test SOURCES odrive_codec_test.cpp LIBS vsa::can_code
 vsa_add_gtest(odrive_master_test SOURCES odrive_master_test.cpp LIBS vsa::odrive_master vsa::odrive_emulator)
 vsa_add_gtest(can_bus_config_file_test SOURCES can_bus_config_file_test.cpp LIBS vsa::hal_socketcan vsa::config_yaml)
 vsa_add_gtest(can_socket_test SOURCES can_socket_test.cpp LIBS vsa::hal_socketcan)
+vsa_add_gtest(bus_budget_test SOURCES bus_budget_test.cpp LIBS vsa::hal_socketcan vsa::config_yaml)
 # The drive emulator's units (sim_plant/can_drives): here until tests/sim_plant/can_drives exists.
 vsa_add_gtest(odrive_axis_emulator_test SOURCES odrive_axis_emulator_test.cpp LIBS vsa::odrive_emulator)
 vsa_add_gtest(drive_bank_test SOURCES drive_bank_test.cpp LIBS vsa::odrive_emulator vsa::odrive_master)

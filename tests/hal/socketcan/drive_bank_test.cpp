@@ -7,6 +7,7 @@
 #include <string>
 
 #include "fake_plant.h"
+#include "in_process_bus.h"
 
 namespace vsa {
 namespace {
@@ -33,7 +34,7 @@ class DriveBankTest : public ::testing::Test {
     bank->OnFrame(odrive::Encode(2, odrive::SetInputTorque{tau2}), now_us_, out);
   }
 
-  CanBusConfig config_;
+  CanBusConfig config_ = testing_can::TorqueModeBus();
   FakePlant plant_;
   std::uint64_t now_us_ = 1000000;
 };
@@ -74,18 +75,23 @@ TEST_F(DriveBankTest, LockstepSendsTorquesAtTheirRate) {
 
 TEST_F(DriveBankTest, RealTimeFollowsTheClockWithEstimatesAtTheEncoderRate) {
   config_.drives.encoder_rate_hz = 500.0;
+  config_.drives.motor2_encoder_rate_hz = 125.0;  // motor 2 at its own rate
   DriveBank dut(config_, DriveTiming::kRealTime, 0.001, &plant_);
   dut.Reset(now_us_);
   DriveFrames out;
-  int estimates = 0;
+  int estimates = 0, motor2_estimates = 0;
   for (int i = 0; i < 100; ++i) {
     now_us_ += 1000;
     dut.Advance(now_us_, &out);
     estimates += Count(out, odrive::Cmd::kGetEncoderEstimates);
+    for (const CanFrame& f : out) {
+      motor2_estimates += f.id == odrive::MakeId(2, odrive::Cmd::kGetEncoderEstimates);
+    }
     out.Clear();
   }
   EXPECT_EQ(plant_.steps, 100);
-  EXPECT_NEAR(estimates, 3 * 50, 3);
+  EXPECT_NEAR(estimates, 2 * 50 + 12.5, 3);  // 0.1 s: motor 1 and the link at 500 Hz, motor 2 at 125 Hz
+  EXPECT_NEAR(motor2_estimates, 12.5, 1);
   EXPECT_NEAR(plant_.time_s, 0.1, 1e-12);
 }
 

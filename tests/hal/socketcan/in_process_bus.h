@@ -14,6 +14,15 @@
 
 namespace vsa::testing_can {
 
+/// The bus of the host-side roller servo: every node's estimates at the encoder rate, Get_Torques
+/// at 100 Hz (the tests written for torque control on both motors count on these).
+inline CanBusConfig TorqueModeBus() {
+  CanBusConfig c;
+  c.drives.motor2_encoder_rate_hz = c.drives.encoder_rate_hz;
+  c.drives.torques_rate_hz = 100.0;
+  return c;
+}
+
 class InProcessBus {
  public:
   explicit InProcessBus(const CanBusConfig& config, DriveTiming timing = DriveTiming::kLockstep,

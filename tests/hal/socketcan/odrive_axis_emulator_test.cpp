@@ -56,7 +56,9 @@ TEST_F(OdriveAxisEmulatorTest, StartsIdleAndSendsHeartbeatsAtItsRate) {
   EXPECT_EQ(dut_.NextDeadlineUs(), now_us_ + 200000);
 }
 
-TEST_F(OdriveAxisEmulatorTest, RefusesClosedLoopInTheDefaultPositionMode) {
+TEST_F(OdriveAxisEmulatorTest, RefusesClosedLoopInVelocityMode) {
+  Send(odrive::Encode(kNode, odrive::SetControllerMode{static_cast<std::uint32_t>(odrive::ControlMode::kVelocity),
+                                                       static_cast<std::uint32_t>(odrive::InputMode::kPassthrough)}));
   Request(AxisState::kClosedLoopControl);
   EXPECT_FALSE(dut_.closed_loop());
   EXPECT_EQ(dut_.axis_error(), odrive::kErrorBadConfig);

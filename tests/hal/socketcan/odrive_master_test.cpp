@@ -48,7 +48,7 @@ class OdriveMasterTest : public ::testing::Test {
   void BringUp() { ASSERT_EQ(dut_.BringUp(), Status::kDone) << dut_.master.bringup_failure(); }
   std::uint64_t HeartbeatPeriodUs() const { return static_cast<std::uint64_t>(1e6 / config_.drives.heartbeat_rate_hz); }
 
-  CanBusConfig config_;
+  CanBusConfig config_ = testing_can::TorqueModeBus();
   InProcessBus dut_{config_};
 };
 
@@ -98,6 +98,51 @@ TEST(OdriveMasterLimitsTest, ADriveModelsOverspeedDisarmsItsAxisAndTheMasterRepo
   EXPECT_EQ(bus.plant.drive_error[1], 0u);  // the axis holds the error now; the model is clear for re-arming
   EXPECT_NE(fb.health & kHealthDriveFault, 0u);
   EXPECT_EQ(fb.drive_error[kMotor2Node], 0x8000u);
+}
+
+TEST(OdriveMasterPositionModeTest, TheRollerServoInTheDriveGetsItsGainsAndTargetsAtItsOwnRate) {
+  ActuatorConfig actuator;
+  actuator.motor1 = {0.01, 0.05, 30.0, 20.0, 2.0, 0.5};
+  actuator.motor2 = {5e-6, 2e-6, 0.1, 600.0, 0.02, 1.0};
+  actuator.control.roller_servo = kRollerServoInDrive;  // bandwidth 250 rad/s, damping 0.8 (defaults)
+  const CanDriveSetup setup = DriveSetupFor(actuator);
+  ASSERT_TRUE(setup.motor2_position_mode);
+  // vel_gain 2 * 0.8 * 250 * 5e-6 = 2e-3 N·m/(rad/s) = 0.012566 N·m/(rev/s); pos_gain 250 / 1.6.
+  EXPECT_NEAR(setup.motor2_vel_gain, 2e-3 * kTwoPi, 1e-7);
+  EXPECT_NEAR(setup.motor2_pos_gain, 156.25, 1e-4);
+  EXPECT_NEAR(setup.motor2_vel_integrator_gain, 2e-3 * 25.0 * kTwoPi, 1e-7);
+  const CanBusConfig config;  // 1 kHz estimates of motor 1 and the link, motor 2 at 250 Hz
+  InProcessBus bus(config, DriveTiming::kLockstep, 0.001, setup);
+  ASSERT_EQ(bus.BringUp(), Status::kDone) << bus.master.bringup_failure();
+  EXPECT_TRUE(bus.bank.node(kMotor2Node).position_control());
+  EXPECT_TRUE(bus.bank.node(kMotor2Node).closed_loop());
+  EXPECT_FALSE(bus.bank.node(kMotor1Node).position_control());
+  EXPECT_EQ(CountSent(bus, odrive::MakeId(2, odrive::Cmd::kSetPosGain)), 1);
+  EXPECT_EQ(CountSent(bus, odrive::MakeId(2, odrive::Cmd::kSetVelGains)), 1);
+  EXPECT_EQ(bus.bank.node(kMotor2Node).pos_gain(), setup.motor2_pos_gain);
+  bus.sent_by_master.clear();
+  MotorCommand c = Enabled(1.0);
+  c.motor2_mode = Motor2Mode::kPosition;
+  c.motor2_pos_rad = 2.5;
+  c.motor2_vel_ff_rad_per_s = -30.0;
+  c.motor2_torque_Nm = 0.0123;  // tau_d-sized: 1230 counts at 1e5 counts per N·m
+  Feedback fb;
+  int stale = 0;
+  for (int i = 0; i < 1000; ++i) {
+    fb = bus.Cycle(c);
+    stale += (fb.health & kHealthFeedbackStale) != 0;
+  }
+  EXPECT_EQ(stale, 0);  // motor 2's 250 Hz estimates are fresh enough
+  EXPECT_EQ(fb.health, 0u);
+  EXPECT_EQ(CountSent(bus, odrive::MakeId(1, odrive::Cmd::kSetInputTorque)), 1000);
+  EXPECT_EQ(CountSent(bus, odrive::MakeId(2, odrive::Cmd::kSetInputTorque)), 0);
+  EXPECT_NEAR(CountSent(bus, odrive::MakeId(2, odrive::Cmd::kSetInputPos)), 250, 1);
+  // What the drive's position loop was told, in the shaft's units.
+  EXPECT_EQ(bus.plant.last_command.motor2_mode, sim::DriveMode::kPosition);
+  EXPECT_NEAR(bus.plant.last_command.motor2_pos_rad, 2.5, 1e-6);
+  EXPECT_NEAR(bus.plant.last_command.motor2_vel_ff_rad_per_s, -30.0, kTwoPi * 0.005);  // 0.01 rev/s steps
+  EXPECT_NEAR(bus.plant.last_command.motor2_torque_Nm, 0.0123, 5e-6);                  // 10 µN·m steps
+  EXPECT_DOUBLE_EQ(bus.plant.last_command.motor1_torque_Nm, 1.0);
 }
 
 TEST_F(OdriveMasterTest, BringUpClearsErrorsSetsTorqueModeAndVerifiesClosedLoop) {

@@ -11,9 +11,13 @@ nodes:
 drives:
   heartbeat_rate_hz: 20.0
   encoder_rate_hz: 500.0    # real-time drives only; in lockstep every step sends its estimates
+  motor2_encoder_rate_hz: 125.0  # a quarter of the 500 Hz tier rate, as 250 Hz is of 1 kHz
   torques_rate_hz: 50.0     # every 10th step at 500 Hz
   watchdog_timeout_s: 5.0   # past the longest freeze; the firmware-killed test waits this long
+  input_vel_scale: 100.0
+  input_torque_scale: 100000.0
 master:
   heartbeat_timeout_s: 6.0
   bringup_timeout_s: 30.0
   read_timeout_s: 4.0       # a freeze ends before this; a silent drive costs this per cycle
+  motor2_command_rate_hz: 125.0

@@ -10,9 +10,13 @@ nodes:
 drives:
   heartbeat_rate_hz: 20.0
   encoder_rate_hz: 500.0
+  motor2_encoder_rate_hz: 125.0  # a quarter of the 500 Hz tier rate, as 250 Hz is of 1 kHz
   torques_rate_hz: 50.0
   watchdog_timeout_s: 2.0
+  input_vel_scale: 100.0
+  input_torque_scale: 100000.0
 master:
   heartbeat_timeout_s: 3.0
   bringup_timeout_s: 30.0
   read_timeout_s: 0.25
+  motor2_command_rate_hz: 125.0

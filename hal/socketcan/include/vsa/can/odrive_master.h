@@ -43,7 +43,9 @@ struct CanNodeView {
 ///    errors, sets the motors' limits (Set_Limits, from the actuator config) and torque control with
 ///    passthrough input, requests closed loop and
 ///    verifies it from heartbeats sent after the request; bounded by master.bringup_timeout_s;
-///  - running (Command/Fill): one Set_Input_Torque per motor each cycle; `enable` rising clears
+///  - running (Command/Fill): one Set_Input_Torque per motor each cycle (with the roller servo in
+///    the drive, motor 2 gets a Set_Input_Pos at master.motor2_command_rate_hz instead, and its
+///    estimates count as fresh while younger than two of its periods); `enable` rising clears
 ///    errors, requests closed loop again and asks for heartbeats (RTR); falling requests idle.
 ///    A drive that is not in closed loop while enabled is reported kHealthDriveNotReady once it
 ///    had been confirmed, or once the request is older than bringup_timeout_s (so a re-enable
@@ -98,6 +100,8 @@ class OdriveMaster {
   int IndexOf(std::uint8_t node_id) const;
   void RequestClosedLoop(std::uint64_t now_us, Frames* out);
   void PushTorques(double motor1_torque_Nm, double motor2_torque_Nm, Frames* out);
+  void PushMotor2Position(const MotorCommand& command, Frames* out);
+  bool Motor2Fresh(std::uint64_t now_us) const;
   void ClearDriveErrorsWhileIdle(Frames* out);
   bool Confirmed(int index) const;
   BringupStatus Fail(int index, const char* what, bool with_state);
@@ -121,6 +125,8 @@ class OdriveMaster {
   Phase phase_ = Phase::kIdle;
   std::uint64_t bringup_start_us_ = 0;
   std::uint64_t last_feed_us_ = 0;
+  std::uint64_t next_motor2_us_ = 0;  // position mode: when motor 2's next Set_Input_Pos is due
+  std::uint64_t motor2_period_us_;
   char failure_[192] = {};
 };
 

@@ -28,6 +28,9 @@ class DrivenPlant {
   /// The drive model of motor 0 or 1 (sim::TorqueDrive): limits from the bus (Set_Limits), its
   /// errors (overspeed), and clearing them when the axis is disarmed.
   virtual void SetDriveLimits(int /*motor*/, double /*vel_limit_rad_per_s*/, double /*current_limit_A*/) {}
+  /// Gains in the shaft's units; a negative value leaves that gain as it is.
+  virtual void SetDriveGains(int /*motor*/, double /*pos_gain_per_s*/, double /*vel_gain_Nm_per_rad_per_s*/,
+                             double /*vel_integrator_gain_Nm_per_rad*/) {}
   virtual std::uint32_t DriveError(int /*motor*/) const { return 0; }
   virtual void ClearDriveErrors(int /*motor*/) {}
 };
@@ -89,7 +92,7 @@ class DriveBank {
  private:
   sim::DriveInput Command() const;
   void StepPlant(double dt_s);
-  void PushCyclic(bool estimates, bool torques, DriveFrames* out);
+  void PushCyclic(bool estimates, bool motor2_estimates, bool torques, DriveFrames* out);
 
   DriveTiming timing_;
   double step_s_;
@@ -97,11 +100,15 @@ class DriveBank {
   std::uint64_t encoder_period_us_;
   std::uint64_t torques_period_us_;
   std::uint64_t torques_every_steps_;
+  std::uint64_t motor2_encoder_period_us_;
+  std::uint64_t motor2_encoder_every_steps_;
   DrivenPlant* plant_;
   OdriveAxisEmulator nodes_[kNodes];
   bool silent_[kNodes] = {false, false, false};
   std::uint32_t torque_inputs_at_step_[kNodes] = {0, 0, 0};
   std::uint32_t limits_applied_[kNodes] = {0, 0, 0};
+  std::uint32_t gains_applied_[kNodes] = {0, 0, 0};
+  std::uint64_t next_motor2_encoder_us_ = 0;
   void SyncDrives();
 
   std::uint64_t next_tick_us_ = 0;

@@ -21,9 +21,11 @@ using DriveFrames = CanFrameList<32>;
 ///  - IDLE: power stage off, torque input ignored. Where it starts, and where it falls back on
 ///    Estop (ESTOP_REQUESTED), on the watchdog (WATCHDOG_TIMER_EXPIRED: no Set_Input_Torque for
 ///    drives.watchdog_timeout_s while in closed loop) and on an axis error.
-///  - CLOSED_LOOP_CONTROL: applies the latest Set_Input_Torque. Entered on Set_Axis_State(8) only
-///    with Control_Mode TORQUE_CONTROL and Input_Mode PASSTHROUGH (the default modes are
-///    POSITION_CONTROL / PASSTHROUGH), no active error, and a motor on this axis; otherwise the
+///  - CLOSED_LOOP_CONTROL: applies the latest Set_Input_Torque (TORQUE_CONTROL), or the latest
+///    Set_Input_Pos with its feed-forwards (POSITION_CONTROL: the drive model's cascade; entering
+///    closed loop holds the position where it is). Entered on Set_Axis_State(8) only with
+///    Control_Mode TORQUE_CONTROL or POSITION_CONTROL and Input_Mode PASSTHROUGH (the default
+///    modes are POSITION_CONTROL / PASSTHROUGH), no active error, and a motor on this axis; otherwise the
 ///    request is refused: the axis stays idle with the active errors, or BAD_CONFIG, in
 ///    disarm_reason and Procedure_Result INVALID_STATE.
 /// Heartbeat Axis_Error is active_errors | disarm_reason; Clear_Errors clears both.
@@ -60,8 +62,20 @@ class OdriveAxisEmulator {
   /// Clear_Errors until set to 0. Closed-loop requests are refused while any error is active.
   void SetPersistentError(std::uint32_t bits);
 
-  /// The torque the motor is asked to apply: the input torque in closed loop, else 0.
+  /// The torque the motor is asked to apply: the input torque (in position control the torque
+  /// feed-forward) in closed loop, else 0.
   double torque_setpoint_Nm() const;
+  bool position_control() const { return control_mode_ == odrive::ControlMode::kPosition; }
+  /// Position control: the latest Set_Input_Pos in the shaft's units (rad, rad/s).
+  double input_pos_rad() const { return input_pos_rad_; }
+  double input_vel_rad_per_s() const { return input_vel_rad_per_s_; }
+  /// Set_Input_Pos frames accepted (cumulative).
+  std::uint32_t pos_inputs() const { return pos_inputs_; }
+  /// The latest Set_Pos_Gain / Set_Vel_Gains (ODrive's units; -1 until one arrives) and how many
+  /// arrived (cumulative).
+  float pos_gain() const { return pos_gain_; }
+  const odrive::SetVelGains& vel_gains() const { return vel_gains_; }
+  std::uint32_t gains_received() const { return gains_received_; }
   bool closed_loop() const { return state_ == odrive::AxisState::kClosedLoopControl; }
   odrive::AxisState state() const { return state_; }
   std::uint32_t axis_error() const { return active_errors_ | disarm_reason_; }
@@ -101,6 +115,14 @@ class OdriveAxisEmulator {
   std::uint32_t frames_ignored_ = 0;
   odrive::SetLimits limits_;
   std::uint32_t limits_received_ = 0;
+  double input_vel_scale_;
+  double input_torque_scale_;
+  double input_pos_rad_ = 0.0;
+  double input_vel_rad_per_s_ = 0.0;
+  std::uint32_t pos_inputs_ = 0;
+  float pos_gain_ = -1.0f;                     // -1: never set (the drive model keeps its own)
+  odrive::SetVelGains vel_gains_{-1.0f, -1.0f};
+  std::uint32_t gains_received_ = 0;
 };
 
 }  // namespace vsa
