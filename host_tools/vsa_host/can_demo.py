@@ -120,7 +120,13 @@ def bus_numbers(frames: list[Frame], rate_hz: float, motor_nodes=(1, 2), estimat
     Set_Input_Torque that completes a cycle's pair to the last Get_Encoder_Estimates that answers it
     (lockstep drives answer every pair with one estimate per node)."""
     torques = [f for f in frames if f.cmd == SET_INPUT_TORQUE and f.node in motor_nodes and f.data is not None]
-    cycles = len(torques) // len(motor_nodes)
+    # A cycle is motor 1's torque (commanded every cycle in either roller servo). With the roller
+    # servo in the drive, motor 2 gets its targets at a lower rate: the round trip is then motor
+    # 1's torque to the estimates of the nodes answering every cycle (motor 1, the link).
+    cycles = sum(1 for f in torques if f.node == motor_nodes[0])
+    if len(motor_nodes) > 1 and sum(1 for f in torques if f.node == motor_nodes[1]) < 0.5 * cycles:
+        motor_nodes = motor_nodes[:1]
+        estimate_nodes = tuple(n for n in estimate_nodes if n != 2)
     from . import candump_check  # the DBC's names (cantools: slow to import in the VM, only here)
 
     known = candump_check.command_names()

@@ -21,6 +21,7 @@ CanDriveSetup DriveSetupFor(const ActuatorConfig& actuator) {
   }
   const ControlConfig& c = actuator.control;
   setup.motor2_position_mode = c.roller_servo == kRollerServoInDrive;
+  setup.control_rate_hz = c.rate_hz;
   if (setup.motor2_position_mode && c.motor2_damping_ratio > 0.0) {
     const double w = c.motor2_bandwidth_rad_per_s, z = c.motor2_damping_ratio;
     const double vel_gain_rad = 2.0 * z * w * actuator.motor2.inertia_kgm2;  // N·m / (rad/s)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #include "vsa/can/odrive_master.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -38,7 +39,10 @@ const char* CanNodeName(int index) {
 OdriveMaster::OdriveMaster(const CanBusConfig& config, const CanDriveSetup& setup)
     : config_(config),
       setup_(setup),
-      motor2_period_us_(static_cast<std::uint64_t>(std::llround(1e6 / config.master.motor2_command_rate_hz))) {
+      motor2_every_cycles_(static_cast<std::uint64_t>(
+          std::max(1LL, std::llround(setup.control_rate_hz / config.master.motor2_command_rate_hz)))),
+      motor2_estimate_every_cycles_(static_cast<std::uint64_t>(
+          std::max(1LL, std::llround(setup.control_rate_hz / config.drives.motor2_encoder_rate_hz)))) {
   nodes_[kMotor1Node].node_id = static_cast<std::uint8_t>(config.nodes.motor1_node_id);
   nodes_[kMotor2Node].node_id = static_cast<std::uint8_t>(config.nodes.motor2_node_id);
   nodes_[kLinkNode].node_id = static_cast<std::uint8_t>(config.nodes.link_node_id);
@@ -146,7 +150,7 @@ void OdriveMaster::RequestClosedLoop(std::uint64_t now_us, Frames* out) {
   } else {
     out->Push(odrive::Encode(nodes_[kMotor2Node].node_id, mode));
   }
-  next_motor2_us_ = now_us;
+  motor2_countdown_ = 0;
   for (const CanNodeView& n : nodes_) {
     if (n.is_motor) out->Push(odrive::Encode(n.node_id, closed_loop));
   }
@@ -246,12 +250,12 @@ OdriveMaster::BringupStatus OdriveMaster::StepBringup(std::uint64_t now_us, Fram
 }
 
 // Motor 2's estimates come at their own (lower) rate with the roller servo in the drive: fresh
-// while younger than two of their periods.
-bool OdriveMaster::Motor2Fresh(std::uint64_t now_us) const {
+// for two of their periods, counted in cycles (Fill runs once a cycle), so lockstep is exact.
+bool OdriveMaster::Motor2Fresh() const {
   const CanNodeView& n = nodes_[kMotor2Node];
   if (n.estimate_fresh) return true;
   if (!setup_.motor2_position_mode || n.estimates == 0) return false;
-  return !Expired(n.estimate_us, now_us, 2.0 / config_.drives.motor2_encoder_rate_hz);
+  return fills_since_motor2_estimate_ < 2 * motor2_estimate_every_cycles_;
 }
 
 bool OdriveMaster::HaveFreshEstimates() const {
@@ -270,7 +274,12 @@ void OdriveMaster::Fill(std::uint64_t now_us, Feedback* fb) {
     CanNodeView& n = nodes_[i];
     axes[i]->position_rad = static_cast<double>(n.estimate.pos_rev) * kTwoPi;
     axes[i]->velocity_rad_per_s = static_cast<double>(n.estimate.vel_rev_per_s) * kTwoPi;
-    if (i == kMotor2Node ? !Motor2Fresh(now_us) : !n.estimate_fresh) health |= kHealthFeedbackStale;
+    if (i == kMotor2Node) {
+      if (!Motor2Fresh()) health |= kHealthFeedbackStale;
+      fills_since_motor2_estimate_ = n.estimate_fresh ? 0 : fills_since_motor2_estimate_ + 1;
+    } else if (!n.estimate_fresh) {
+      health |= kHealthFeedbackStale;
+    }
     const double timeout_s = config_.master.heartbeat_timeout_s;
     if (n.estimates == 0 || Expired(n.estimate_us, now_us, timeout_s) || n.heartbeats == 0 ||
         Expired(n.heartbeat_us, now_us, timeout_s)) {
@@ -307,11 +316,11 @@ void OdriveMaster::Command(const MotorCommand& command, std::uint64_t now_us, Fr
   }
   if (command.enable && setup_.motor2_position_mode) {
     out->Push(odrive::Encode(nodes_[kMotor1Node].node_id, odrive::SetInputTorque{FiniteOrZero(command.motor1_torque_Nm)}));
-    if (now_us >= next_motor2_us_) {
+    if (motor2_countdown_ == 0) {
       PushMotor2Position(command, out);
-      next_motor2_us_ += motor2_period_us_;
-      if (next_motor2_us_ <= now_us) next_motor2_us_ = now_us + motor2_period_us_;  // fell behind
+      motor2_countdown_ = motor2_every_cycles_;
     }
+    --motor2_countdown_;
   } else if (command.enable) {
     PushTorques(command.motor1_torque_Nm, command.motor2_torque_Nm, out);
   } else {

@@ -21,14 +21,25 @@ from vsa_host import candump_check, metrics
 from harness import drives_stats
 from vsa_host.can_demo import BusNumbers, bus_numbers, format_bus, parse_candump
 from vsa_host.options import CanSessionOptions
+from vsa_host.paths import binary
 from vsa_host.session import Session
+
+
+def bus_budget(can_config: str, actuator_config: str, rate_hz: float) -> dict:
+    """ComputeBusBudget for these configs (through vsa_can_codec_tool)."""
+    import json
+    import subprocess
+
+    out = subprocess.run([str(binary("hal/socketcan/vsa_can_codec_tool")), "budget", can_config, actuator_config,
+                          repr(rate_hz)], capture_output=True, text=True, check=True, timeout=120)
+    return json.loads(out.stdout)
 
 STEP_RAD = 0.5
 K_SOFT = 22.0          # the softest end (about 22 N m/rad at x_r = 55 mm)
 K_STIFF_ASK = 1.0e4    # beyond the stiffest end: clamped to what the roller travel allows
 PHASE_S = 1.0          # simulated seconds each phase runs before the next command
-REQUIRED = ("Heartbeat,Heartbeat?,Get_Encoder_Estimates,Get_Torques,Set_Input_Torque,Set_Axis_State,"
-            "Set_Controller_Mode,Clear_Errors").split(",")
+REQUIRED = ("Heartbeat,Heartbeat?,Get_Encoder_Estimates,Get_Torques,Set_Input_Torque,Set_Input_Pos,Set_Limits,"
+            "Set_Pos_Gain,Set_Vel_Gains,Set_Axis_State,Set_Controller_Mode,Clear_Errors").split(",")
 
 
 @dataclass
@@ -40,6 +51,8 @@ class Run:
     drives: dict           # the drives' stats at the end
     capture: list[str]     # candump -L lines
     bus: BusNumbers
+    can_config: str = ""
+    actuator_config: str = ""
 
     def phase(self, name: str, next_name: str | None) -> dict:
         """Telemetry columns of one phase, t_s from its command."""
@@ -74,7 +87,7 @@ def run(tmp_path_factory) -> Run:
         shutil.copytree(out, os.path.join(os.environ["VSA_VCAN_OUT"], "closed_loop"), dirs_exist_ok=True)
     bus = bus_numbers(parse_candump(lines), 1.0 / period_s)
     print("\n" + format_bus(bus))
-    return Run(tel, period_s, starts, reasons, drives, lines, bus)
+    return Run(tel, period_s, starts, reasons, drives, lines, bus, str(options.can_config), str(options.config))
 
 
 def check_step(run: Run, name: str, next_name: str, start_rad: float, target_rad: float) -> None:
@@ -129,6 +142,18 @@ def test_the_capture_of_the_run_decodes_entirely_with_the_dbc(run: Run):
     assert report.ok, report.failures[:5]
     missing = [m for m in REQUIRED if report.messages[m] == 0]
     assert not missing, f"not in the capture: {missing}"
-    # Lockstep: two torques and three estimates every cycle, the rest is slower traffic.
-    assert run.bus.per_cycle["Set_Input_Torque"] == pytest.approx(2.0, abs=0.01)
-    assert run.bus.per_cycle["Get_Encoder_Estimates"] == pytest.approx(3.0, abs=0.02)
+    # The bus schedule the code computes (ComputeBusBudget) for this run's configs at its rate, against
+    # what candump counted: the cycle-locked kinds within a few hundredths of a frame a cycle (the
+    # rest of the difference is bring-up and heartbeats, which go by the wall clock).
+    rate_hz = 1.0 / run.period_s
+    want = bus_budget(run.can_config, run.actuator_config, rate_hz)["frames_per_s"]
+    got = run.bus.per_cycle
+    measured = {"Set_Input_Torque": got.get("Set_Input_Torque", 0.0), "Set_Input_Pos": got.get("Set_Input_Pos", 0.0),
+                "Get_Encoder_Estimates": got.get("Get_Encoder_Estimates", 0.0), "Get_Torques": got.get("Get_Torques", 0.0)}
+    computed = {"Set_Input_Torque": want["motor1_command"] / rate_hz, "Set_Input_Pos": want["motor2_command"] / rate_hz,
+                "Get_Encoder_Estimates": (want["motor1_estimates"] + want["motor2_estimates"] + want["link_estimates"]) / rate_hz,
+                "Get_Torques": want["torques"] / rate_hz}
+    print("\nframes a cycle, measured (candump) vs computed: "
+          + ", ".join(f"{k} {measured[k]:.3f} / {computed[k]:.3f}" for k in computed))
+    for kind in computed:
+        assert measured[kind] == pytest.approx(computed[kind], abs=0.03), (kind, measured, computed)

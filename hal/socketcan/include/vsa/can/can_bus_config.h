@@ -83,6 +83,8 @@ struct CanDriveSetup {
   /// passthrough input, fed Set_Input_Pos at master.motor2_command_rate_hz, with these gains
   /// (Set_Pos_Gain, Set_Vel_Gains) in ODrive's units. False: TORQUE_CONTROL every cycle.
   bool motor2_position_mode = false;
+  double control_rate_hz = 1000.0;          ///< the control cycle: motor 2 is fed every
+                                            ///< round(control_rate_hz / motor2_command_rate_hz) cycles
   float motor2_pos_gain = 0.0f;             ///< (rev/s) / rev
   float motor2_vel_gain = 0.0f;             ///< N·m / (rev/s)
   float motor2_vel_integrator_gain = 0.0f;  ///< N·m / rev

@@ -44,8 +44,9 @@ struct CanNodeView {
 ///    passthrough input, requests closed loop and
 ///    verifies it from heartbeats sent after the request; bounded by master.bringup_timeout_s;
 ///  - running (Command/Fill): one Set_Input_Torque per motor each cycle (with the roller servo in
-///    the drive, motor 2 gets a Set_Input_Pos at master.motor2_command_rate_hz instead, and its
-///    estimates count as fresh while younger than two of its periods); `enable` rising clears
+///    the drive, motor 2 gets a Set_Input_Pos at master.motor2_command_rate_hz instead, counted in
+///    cycles so that lockstep runs are deterministic, the first one with the closed-loop request; its
+///    estimates count as fresh for two of their periods, in cycles); `enable` rising clears
 ///    errors, requests closed loop again and asks for heartbeats (RTR); falling requests idle.
 ///    A drive that is not in closed loop while enabled is reported kHealthDriveNotReady once it
 ///    had been confirmed, or once the request is older than bringup_timeout_s (so a re-enable
@@ -101,7 +102,7 @@ class OdriveMaster {
   void RequestClosedLoop(std::uint64_t now_us, Frames* out);
   void PushTorques(double motor1_torque_Nm, double motor2_torque_Nm, Frames* out);
   void PushMotor2Position(const MotorCommand& command, Frames* out);
-  bool Motor2Fresh(std::uint64_t now_us) const;
+  bool Motor2Fresh() const;
   void ClearDriveErrorsWhileIdle(Frames* out);
   bool Confirmed(int index) const;
   BringupStatus Fail(int index, const char* what, bool with_state);
@@ -125,8 +126,10 @@ class OdriveMaster {
   Phase phase_ = Phase::kIdle;
   std::uint64_t bringup_start_us_ = 0;
   std::uint64_t last_feed_us_ = 0;
-  std::uint64_t next_motor2_us_ = 0;  // position mode: when motor 2's next Set_Input_Pos is due
-  std::uint64_t motor2_period_us_;
+  std::uint64_t motor2_every_cycles_;  // position mode: motor 2 gets a Set_Input_Pos every this many cycles
+  std::uint64_t motor2_countdown_ = 0;  // cycles until the next one (0: this cycle)
+  std::uint64_t motor2_estimate_every_cycles_;  // motor 2's estimates come every this many cycles
+  std::uint64_t fills_since_motor2_estimate_ = 0;
   char failure_[192] = {};
 };
 
