@@ -10,7 +10,7 @@ nodes:
 drives:
   heartbeat_rate_hz: 20.0
   encoder_rate_hz: 500.0
-  motor2_encoder_rate_hz: 125.0  # a quarter of the 500 Hz tier rate, as 250 Hz is of 1 kHz
+  motor2_encoder_rate_hz: 500.0  # every cycle here: "a silent drive faults within 3 cycles" (the product: 250 Hz)
   torques_rate_hz: 50.0
   watchdog_timeout_s: 2.0
   input_vel_scale: 100.0

@@ -249,13 +249,14 @@ OdriveMaster::BringupStatus OdriveMaster::StepBringup(std::uint64_t now_us, Fram
   return BringupStatus::kFailed;
 }
 
-// Motor 2's estimates come at their own (lower) rate with the roller servo in the drive: fresh
-// for two of their periods, counted in cycles (Fill runs once a cycle), so lockstep is exact.
+// Motor 2's estimates come at their own (lower) rate with the roller servo in the drive: a cycle
+// without one is stale once an estimate is late by one of their periods (counted in cycles, Fill
+// runs once a cycle, so lockstep is exact): at the control rate that is the first cycle without.
 bool OdriveMaster::Motor2Fresh() const {
   const CanNodeView& n = nodes_[kMotor2Node];
   if (n.estimate_fresh) return true;
   if (!setup_.motor2_position_mode || n.estimates == 0) return false;
-  return fills_since_motor2_estimate_ < 2 * motor2_estimate_every_cycles_;
+  return fills_since_motor2_estimate_ + 2 < 2 * motor2_estimate_every_cycles_;
 }
 
 bool OdriveMaster::HaveFreshEstimates() const {

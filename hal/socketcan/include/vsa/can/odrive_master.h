@@ -46,7 +46,7 @@ struct CanNodeView {
 ///  - running (Command/Fill): one Set_Input_Torque per motor each cycle (with the roller servo in
 ///    the drive, motor 2 gets a Set_Input_Pos at master.motor2_command_rate_hz instead, counted in
 ///    cycles so that lockstep runs are deterministic, the first one with the closed-loop request; its
-///    estimates count as fresh for two of their periods, in cycles); `enable` rising clears
+///    estimates stale once one is a period late, in cycles); `enable` rising clears
 ///    errors, requests closed loop again and asks for heartbeats (RTR); falling requests idle.
 ///    A drive that is not in closed loop while enabled is reported kHealthDriveNotReady once it
 ///    had been confirmed, or once the request is older than bringup_timeout_s (so a re-enable
