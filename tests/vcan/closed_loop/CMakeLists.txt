@@ -26,6 +26,7 @@ endfunction()
 
 vsa_add_vcan_pytest(vcan_closed_loop vcan 600 ${CMAKE_CURRENT_SOURCE_DIR}/test_closed_loop_can.py)
 vsa_add_vcan_pytest(vcan_closed_loop_faults vcan 600 ${CMAKE_CURRENT_SOURCE_DIR}/test_faults_can.py)
+vsa_add_vcan_pytest(vcan_stalls vcan 900 ${CMAKE_CURRENT_SOURCE_DIR}/test_stalls_can.py)
 
 # Numbers, not assertions: `ctest -L benchmark -R vcan_closed_loop_bench -V` prints them.
 add_test(NAME vcan_closed_loop_bench

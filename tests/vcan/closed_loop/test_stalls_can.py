@@ -1,0 +1,106 @@
+# SPDX-License-Identifier: Apache-2.0
+"""Host stalls over CAN: the firmware process stopped (SIGSTOP) for 20, 50 and 200 ms while the
+drives run on in real time (the VM tier's 500 Hz, its relaxed 2 s drive watchdog), once during a
+full-range stiffness change and once holding against a wall. Afterwards either it rode through (no
+fault) or the drives idled on their watchdog (0.1 s here, the product's is 0.05 s: the tier's own 2 s would
+let a 200 ms stall run on the held torques) and the firmware reports a drive fault; never an
+overspeed, never the roller at an end of its travel, never a link excursion past the deflection
+limit. Prints the worst excursion of each. Behaviour only: the stall is a wall-clock sleep (it is the
+fault injected), every other wait is bounded and event-driven.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import numpy as np
+import pytest
+
+from vsa_host.options import VCAN_BUS, CanSessionOptions, with_overrides
+from vsa_host.session import Session
+
+STALLS_S = (0.02, 0.05, 0.2)
+K_SOFT = 22.0
+K_STIFF = 500.0      # inside the travel, clear of the stiff end stop (800 put the target 0.4 mm from it)
+K_HOLD = 100.0
+WALL_RAD = 0.2
+FAULT_DRIVE = 1 << 1
+FORBIDDEN = {1 << 3: "deflection_limit", 1 << 4: "roller_travel", 1 << 5: "link_range", 1 << 6: "overspeed"}
+X_R_MIN_M, X_R_MAX_M = 0.015, 0.055  # tests/vcan/vcan_actuator.yaml spring travel
+
+
+def stall_options(out_dir, **kwargs) -> CanSessionOptions:
+    """Real time on both sides, with a drive watchdog a 200 ms stall trips."""
+    bus = out_dir / "can_bus_stalls.yaml"
+    bus.write_text(with_overrides(VCAN_BUS, {"drives.watchdog_timeout_s": 0.1}))
+    return CanSessionOptions(log_dir=out_dir, clock="realtime", drives_lockstep=False, can_config=bus, **kwargs)
+
+
+def enable(s: Session, **fields) -> None:
+    """Position mode, settled, no fault. A VM freeze at start may trip the 0.1 s drive watchdog before
+    the first command (a fault the firmware reports, as it should): cleared and asked again."""
+    for _ in range(3):
+        result = s.command("position", clear_faults=True, **fields)
+        s.wait(1.0)
+        if result.reason_name in ("accepted", "stiffness_out_of_range") and s.latest.faults == 0:
+            return
+    raise AssertionError(f"no fault-free hold to start from: {result.reason_name}, faults {s.latest.faults:#x}")
+
+
+def stop_firmware_for(s: Session, seconds: float) -> None:
+    child = s.supervisor.find("vsa_firmware")
+    assert child is not None and child.alive(), "the firmware is not running"
+    os.kill(child.proc.pid, signal.SIGSTOP)
+    try:
+        time.sleep(seconds)  # the stall itself
+    finally:
+        os.kill(child.proc.pid, signal.SIGCONT)
+
+
+def check_after(s: Session, name: str, since_s: float, q_l_ref_rad: float, stall_at_s: float) -> dict:
+    tel = s.telemetry()
+    keep = tel["t_s"] >= since_s
+    faults = int(np.bitwise_or.reduce(tel["faults"][keep].astype(np.int64))) if np.any(keep) else 0
+    for bit, what in FORBIDDEN.items():
+        assert not faults & bit, f"{name}: {what} fault after the stall (faults {faults:#x})"
+    assert faults in (0, FAULT_DRIVE), f"{name}: faults {faults:#x}: neither rode through nor a drive fault"
+    x_r = tel["x_r_m"][tel["t_s"] >= stall_at_s]  # from the stall on (the soft hold sits by its end stop)
+    q_l = tel["q_l_rad"][keep]
+    worst = float(np.max(np.abs(q_l - q_l_ref_rad))) if len(q_l) else 0.0
+    margin_mm = 1e3 * float(min(np.min(x_r) - X_R_MIN_M, X_R_MAX_M - np.max(x_r))) if len(x_r) else 0.0
+    assert margin_mm > 0.0, f"{name}: the roller reached an end of its travel ({margin_mm:.2f} mm)"
+    delta = np.abs(tel["delta_rad"][keep])
+    limit = tel["delta_max_rad"][keep]
+    assert np.all(delta <= limit * 1.0001), f"{name}: a deflection past its limit"
+    out = {"faults": faults, "worst_dq_l_rad": worst, "roller_margin_mm": margin_mm}
+    print(f"\n{name}: {'rode through' if faults == 0 else 'drive fault (watchdog)'}, worst |dq_l| "
+          f"{1e3 * worst:.2f} mrad, roller {margin_mm:.2f} mm from an end stop")
+    return out
+
+
+@pytest.mark.parametrize("stall_s", STALLS_S)
+def test_a_stall_during_a_stiffness_change_is_bounded(out_dir, stall_s):
+    options = stall_options(out_dir)
+    with Session(options) as s:
+        enable(s, equilibrium_rad=0.0, stiffness_Nm_per_rad=K_SOFT)
+        q_l_ref = float(s.latest.q_l_rad)
+        result = s.command("position", equilibrium_rad=0.0, stiffness_Nm_per_rad=K_STIFF)
+        since = s.time_of(result)
+        s.wait(0.05)  # the roller on its way
+        stall_at = s.now_s
+        stop_firmware_for(s, stall_s)
+        s.wait(1.0)
+        check_after(s, f"stiffness change, {1e3 * stall_s:.0f} ms stall", since, q_l_ref, stall_at)
+
+
+@pytest.mark.parametrize("stall_s", STALLS_S)
+def test_a_stall_holding_against_a_wall_is_bounded(out_dir, stall_s):
+    options = stall_options(out_dir, wall_angle_rad=WALL_RAD)
+    with Session(options) as s:
+        enable(s, equilibrium_rad=WALL_RAD + 0.1, stiffness_Nm_per_rad=K_HOLD)
+        q_l_ref = float(s.latest.q_l_rad)
+        since = s.now_s
+        stop_firmware_for(s, stall_s)
+        s.wait(1.0)
+        check_after(s, f"against the wall, {1e3 * stall_s:.0f} ms stall", since, q_l_ref, since)
