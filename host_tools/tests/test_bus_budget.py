@@ -45,3 +45,11 @@ def test_the_host_roller_servo_does_not_fit_half_the_bus(tmp_path):
     got = budget("host_tools/config/can_bus.yaml", host, 1000)
     assert not got["motor2_position_mode"]
     assert abs(got["frames_per_cycle"] - 5.05) < 1e-9 and got["load"] > 0.5
+
+
+def test_the_second_actuators_example_is_the_first_schedule_on_nodes_4_5_6():
+    import yaml
+    first = yaml.safe_load((ROOT / "host_tools/config/can_bus.yaml").read_text())
+    second = yaml.safe_load((ROOT / "host_tools/config/can_bus_second_actuator.yaml").read_text())
+    assert second["nodes"] == {"motor1_node_id": 4, "motor2_node_id": 5, "link_node_id": 6}
+    assert {k: v for k, v in second.items() if k != "nodes"} == {k: v for k, v in first.items() if k != "nodes"}

@@ -17,12 +17,13 @@ import pytest
 from harness import WAIT_S, drives_stats
 
 from vsa_host import can_demo, lcm_util
-from vsa_host.options import CanSessionOptions
+from vsa_host.options import CanSessionOptions, with_overrides
 from vsa_host.session import Session, SessionError
 
 HERE = Path(__file__).parent
-BUS = {"knee": HERE / "can_bus_closed_loop.yaml",          # nodes 1, 2, 3
-       "hip": HERE / "can_bus_closed_loop_second.yaml"}    # nodes 4, 5, 6
+FIRST_BUS = HERE / "can_bus_closed_loop.yaml"  # nodes 1, 2, 3
+SECOND_NODES = {"nodes.motor1_node_id": 4, "nodes.motor2_node_id": 5, "nodes.link_node_id": 6}
+BUS = {"knee": FIRST_BUS, "hip": None}  # hip: the first's schedule with SECOND_NODES (written per test)
 NODES = {"knee": (1, 2, 3), "hip": (4, 5, 6)}
 K_HOLD = 100.0
 STILL_RAD = 2e-3   # the idle actuator's link: within this of where it was (noise, encoder counts)
@@ -75,6 +76,8 @@ def window_ok(s: Session, first: int, what: str) -> None:
 def pair(out_dir):
     capture = out_dir / "candump.log"
     configs = {n: named_config(out_dir, n) for n in BUS}
+    BUS["hip"] = out_dir / "can_bus_second.yaml"
+    BUS["hip"].write_text(with_overrides(FIRST_BUS, SECOND_NODES))
     sessions = {}
     try:
         for name in ("knee", "hip"):
