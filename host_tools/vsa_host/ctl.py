@@ -263,7 +263,7 @@ def status_rows(t) -> list[tuple[str, str]]:
         ("loop timing", f"period {t.period_s * 1e3:.3f} ms  read {t.read_s * 1e3:.3f}  compute {t.compute_s * 1e3:.3f} "
                         f"(worst {t.compute_max_s * 1e3:.3f})  late {t.lateness_s * 1e3:.3f} (worst "
                         f"{t.lateness_max_s * 1e3:.3f}) ms  overruns {t.overruns}  dropped tel "
-                        f"{t.telemetry_dropped} cmd {t.commands_dropped}"),
+                        f"{t.telemetry_dropped} cmd {t.commands_dropped} events {t.events_dropped}"),
     ]
 
 

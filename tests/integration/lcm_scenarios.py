@@ -486,17 +486,21 @@ def scenario_signed_probe(workdir: Path) -> None:
             sent = min(start + PROBE_BATCH, len(probe))
             rig.wait(lambda: sum(_refusal_counts(rig.telemetry[-1]).values()) + rig.telemetry[-1].commands_accepted
                      + rig.telemetry[-1].commands_refused >= sent, 30.0, f"the firmware's count of {sent} messages")
-        # The counters are exact; the events are datagrams, and on a loaded host a few are lost between
-        # the firmware and this process (seen: 1,841 of 2,000 arrived, every counter exact). So: all
-        # of them normally, at least 90 % within the bound, and never more of a kind than counted.
+        # The counters are exact. Each refusal is an event, unless the firmware's publisher fell behind
+        # (its ring full: counted in telemetry's events_dropped, seen on a loaded host in lockstep);
+        # the datagrams themselves are not lost in this namespace (its UDP drops are printed on a
+        # failure). So: every refusal either arrives as an event or is counted as dropped.
+        def arrived() -> int:
+            return sum(1 for ev in rig.events if ev.kind == e.KIND_LINK_REFUSAL)
         try:
-            rig.wait(lambda: sum(1 for ev in rig.events if ev.kind == e.KIND_LINK_REFUSAL) >= len(probe), 30.0,
-                     f"{len(probe)} link-refusal events")
+            rig.wait(lambda: arrived() + rig.telemetry[-1].events_dropped >= len(probe), 30.0,
+                     f"{len(probe)} link-refusal events (arrived or counted as dropped)")
         except TimeoutError as error:
-            got = sum(1 for ev in rig.events if ev.kind == e.KIND_LINK_REFUSAL)
-            if got < 0.9 * len(probe):
-                raise TimeoutError(f"{error}: {got} arrived, counters {_refusal_counts(rig.telemetry[-1])}") from None
-            print(f"signed_probe: {got} of {len(probe)} refusal events arrived (datagrams lost on a loaded host)")
+            raise TimeoutError(f"{error}: {arrived()} arrived, {rig.telemetry[-1].events_dropped} dropped by the "
+                               f"firmware, counters {_refusal_counts(rig.telemetry[-1])}") from None
+        if rig.telemetry[-1].events_dropped:
+            print(f"signed_probe: {arrived()} of {len(probe)} refusal events arrived, "
+                  f"{rig.telemetry[-1].events_dropped} dropped by the firmware's publisher (a loaded host)")
         t = rig.telemetry[-1]
         counts = _refusal_counts(t)
         events = [ev for ev in rig.events if ev.kind == e.KIND_LINK_REFUSAL]

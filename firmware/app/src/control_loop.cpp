@@ -105,7 +105,7 @@ void ControlLoop::PushEvent(lcm_bridge::EventKind kind, const ActuatorCommand* c
     event.command_mode = command->mode;
     event.command_reason = reason;
   }
-  if (!queues_.events.TryPush(event)) ++events_dropped_;
+  if (!queues_.events.TryPush(event)) ++stats_.events_dropped;
   queues_.publisher_bell.Ring();
 }
 
@@ -121,7 +121,7 @@ void ControlLoop::PushLinkRefusal(const lcm_bridge::LinkRefusalNote& note, std::
   event.command_sequence = note.command_sequence;
   event.command_mode = note.command_mode;
   event.link_refusal = note.why;
-  if (!queues_.events.TryPush(event)) ++events_dropped_;
+  if (!queues_.events.TryPush(event)) ++stats_.events_dropped;
   queues_.publisher_bell.Ring();
 }
 

@@ -183,7 +183,7 @@ int main(int argc, char** argv) {
   const lcm_bridge::LoopStats& s = loop.stats();
   std::fprintf(stderr,
                "vsa_firmware: stopped after %llu cycles in %.3f s (%.0f cycles/s): %llu overruns, worst "
-               "lateness %.3f ms, worst compute %.3f ms, %llu telemetry sent (%llu dropped, %llu sends failed), "
+               "lateness %.3f ms, worst compute %.3f ms, %llu telemetry sent (%llu dropped, %llu sends failed), %llu events dropped, "
                "%llu commands received (%llu dropped, %llu undecodable, %llu unsigned, %llu bad tag, %llu "
                "replayed, %llu expired), faults 0x%x\n",
                static_cast<unsigned long long>(cycles), loop_s,
@@ -192,6 +192,7 @@ int main(int argc, char** argv) {
                static_cast<unsigned long long>(publisher.telemetry_sent()),
                static_cast<unsigned long long>(s.telemetry_dropped),
                static_cast<unsigned long long>(publisher.send_failures()),
+               static_cast<unsigned long long>(s.events_dropped),
                static_cast<unsigned long long>(receiver.received()),
                static_cast<unsigned long long>(s.commands_dropped), Refused(*queues, lcm_bridge::LinkRefusal::kUndecodable),
                Refused(*queues, lcm_bridge::LinkRefusal::kUnsigned), Refused(*queues, lcm_bridge::LinkRefusal::kBadTag),

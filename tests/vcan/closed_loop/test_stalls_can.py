@@ -94,11 +94,25 @@ def test_a_stall_during_a_stiffness_change_is_bounded(out_dir, stall_s):
         check_after(s, f"stiffness change, {1e3 * stall_s:.0f} ms stall", since, q_l_ref, stall_at)
 
 
+def settle_against_the_wall(s: Session, window_s: float = 0.3, spread_rad: float = 0.002) -> None:
+    """Until the last window_s of telemetry holds the deflection within spread_rad (the link has come
+    to rest on the wall: the stall is then the only thing that moves it); bounded, since a VM under
+    load may take several of its seconds to get there."""
+    for _ in range(40):
+        tel = s.telemetry()
+        recent = tel["delta_rad"][tel["t_s"] >= tel["t_s"][-1] - window_s] if len(tel["t_s"]) else []
+        if len(recent) >= 5 and float(np.ptp(recent)) < spread_rad and s.latest.faults == 0:
+            return
+        s.wait(0.25)
+    raise AssertionError(f"the link did not come to rest on the wall (deflection spread {float(np.ptp(recent)):.4f} rad)")
+
+
 @pytest.mark.parametrize("stall_s", STALLS_S)
 def test_a_stall_holding_against_a_wall_is_bounded(out_dir, stall_s):
     options = stall_options(out_dir, wall_angle_rad=WALL_RAD)
     with Session(options) as s:
         enable(s, equilibrium_rad=WALL_RAD + 0.1, stiffness_Nm_per_rad=K_HOLD)
+        settle_against_the_wall(s)
         q_l_ref = float(s.latest.q_l_rad)
         since = s.now_s
         stop_firmware_for(s, stall_s)

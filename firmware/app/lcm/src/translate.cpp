@@ -185,6 +185,7 @@ template <typename Sample, typename Message, typename Op> void WalkTelemetry(Sam
   op(l.overruns, m.overruns);
   op(l.telemetry_dropped, m.telemetry_dropped);
   op(l.commands_dropped, m.commands_dropped);
+  op(l.events_dropped, m.events_dropped);
   op(l.commands_signed, m.commands_signed);
   op(l.commands_undecodable, m.commands_undecodable);
   op(l.commands_unsigned, m.commands_unsigned);

@@ -118,7 +118,7 @@ TEST_F(TranslateTest, TelemetryCarriesEveryStatusFieldAndTheLoopStats) {
   sample.utime_us = 987654321;
   FieldFiller filler(&rng_);
   sample.status.Visit(filler);
-  sample.loop = {Real(), Real(), Real(), Real(), Real(), 5, 6, 7, true, 8, 9, 10, 11, 12};
+  sample.loop = {Real(), Real(), Real(), Real(), Real(), 5, 6, 7, 13, true, 8, 9, 10, 11, 12};
 
   const TelemetrySample dut = FromLcm(ThroughBytes(ToLcm(sample)));
   EXPECT_EQ(dut.utime_us, sample.utime_us);
@@ -133,6 +133,7 @@ TEST_F(TranslateTest, TelemetryCarriesEveryStatusFieldAndTheLoopStats) {
   EXPECT_EQ(dut.loop.overruns, 5u);
   EXPECT_EQ(dut.loop.telemetry_dropped, 6u);
   EXPECT_EQ(dut.loop.commands_dropped, 7u);
+  EXPECT_EQ(dut.loop.events_dropped, 13u);
   EXPECT_TRUE(dut.loop.commands_signed);
   EXPECT_EQ(dut.loop.commands_undecodable, 8u);
   EXPECT_EQ(dut.loop.commands_unsigned, 9u);

@@ -73,7 +73,6 @@ class ControlLoop {
   std::size_t submitted_count_ = 0;
   const std::vector<lcm_bridge::ScheduledCommand>* schedule_ = nullptr;
   std::size_t schedule_next_ = 0;
-  std::uint64_t events_dropped_ = 0;
   // The command receiver's refusals published as events per cycle (a flood of garbage must not
   // lengthen a cycle; the events ring takes 256).
   static constexpr std::size_t kRefusalEventsPerCycle = 16;
