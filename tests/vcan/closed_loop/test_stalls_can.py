@@ -24,6 +24,11 @@ STALLS_S = (0.02, 0.05, 0.2)
 K_SOFT = 22.0
 K_STIFF = 500.0      # inside the travel, clear of the stiff end stop (800 put the target 0.4 mm from it)
 K_HOLD = 100.0
+# Pressed 0.06 rad into the wall: half the stress-limited deflection there (0.121 rad). Released by
+# the drives' watchdog, the spring's and the wall's stored energy swing the link and motor 1; from
+# 0.1 rad (83 %) that swing once went past the limit (the firmware latched deflection_limit on
+# resuming): a hold that deep is not safe to idle from, and the README says so.
+WALL_PRESS_RAD = 0.06
 WALL_RAD = 0.2
 FAULT_DRIVE = 1 << 1
 FORBIDDEN = {1 << 3: "deflection_limit", 1 << 4: "roller_travel", 1 << 5: "link_range", 1 << 6: "overspeed"}
@@ -111,7 +116,7 @@ def settle_against_the_wall(s: Session, window_s: float = 0.3, spread_rad: float
 def test_a_stall_holding_against_a_wall_is_bounded(out_dir, stall_s):
     options = stall_options(out_dir, wall_angle_rad=WALL_RAD)
     with Session(options) as s:
-        enable(s, equilibrium_rad=WALL_RAD + 0.1, stiffness_Nm_per_rad=K_HOLD)
+        enable(s, equilibrium_rad=WALL_RAD + WALL_PRESS_RAD, stiffness_Nm_per_rad=K_HOLD)
         settle_against_the_wall(s)
         q_l_ref = float(s.latest.q_l_rad)
         since = s.now_s
