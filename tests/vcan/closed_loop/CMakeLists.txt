@@ -30,6 +30,8 @@ vsa_add_vcan_pytest(vcan_closed_loop vcan 600 ${CMAKE_CURRENT_SOURCE_DIR}/test_c
 vsa_add_vcan_pytest(vcan_closed_loop_faults vcan 600 ${CMAKE_CURRENT_SOURCE_DIR}/test_faults_can.py)
 vsa_add_vcan_pytest(vcan_two_actuators vcan 900 ${CMAKE_CURRENT_SOURCE_DIR}/test_two_actuators_can.py)
 vsa_add_vcan_pytest(vcan_stalls vcan 900 ${CMAKE_CURRENT_SOURCE_DIR}/test_stalls_can.py)
+# Real time against the wall clock: alone, so that no other VM starves it (a starved run is retried, then skipped).
+set_tests_properties(vcan_stalls PROPERTIES RUN_SERIAL TRUE)
 
 # Numbers, not assertions: `ctest -L benchmark -R vcan_closed_loop_bench -V` prints them.
 add_test(NAME vcan_closed_loop_bench

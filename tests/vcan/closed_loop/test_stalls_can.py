@@ -63,9 +63,49 @@ def stop_firmware_for(s: Session, seconds: float) -> None:
         os.kill(child.proc.pid, signal.SIGCONT)
 
 
+# A run in which the firmware missed more than this share of its deadlines (the VM starved by the
+# host: 479 of 1,218 seen with two VMs beside it) says nothing about the stall: run again, and after
+# ATTEMPTS such runs the test is skipped with the numbers, never passed.
+OVERLOADED_SHARE = 0.25
+ATTEMPTS = 3
+
+
+class Overloaded(Exception):
+    """The VM starved the loop around the stall: the observation is about the load."""
+
+
+def overrun_share(tel, keep) -> float:
+    cycles = tel["cycle"][keep]
+    overruns = tel["overruns"][keep]
+    if len(cycles) < 2 or cycles[-1] <= cycles[0]:
+        return 0.0
+    return float(overruns[-1] - overruns[0]) / float(cycles[-1] - cycles[0])
+
+
+def with_retries(run) -> None:
+    reasons = []
+    for _ in range(ATTEMPTS):
+        try:
+            run()
+            return
+        except Overloaded as e:
+            reasons.append(str(e))
+    pytest.skip(f"{ATTEMPTS} runs on a starved VM: " + "; ".join(reasons))
+
+
 def check_after(s: Session, name: str, since_s: float, q_l_ref_rad: float, stall_at_s: float) -> dict:
     tel = s.telemetry()
     keep = tel["t_s"] >= since_s
+    try:
+        return _check_after(tel, keep, name, q_l_ref_rad, stall_at_s)
+    except AssertionError as e:
+        share = overrun_share(tel, keep)
+        if share > OVERLOADED_SHARE:
+            raise Overloaded(f"{e} (with {100 * share:.0f} % of the deadlines missed)") from None
+        raise
+
+
+def _check_after(tel, keep, name: str, q_l_ref_rad: float, stall_at_s: float) -> dict:
     faults = int(np.bitwise_or.reduce(tel["faults"][keep].astype(np.int64))) if np.any(keep) else 0
     for bit, what in FORBIDDEN.items():
         assert not faults & bit, f"{name}: {what} fault after the stall (faults {faults:#x})"
@@ -86,17 +126,18 @@ def check_after(s: Session, name: str, since_s: float, q_l_ref_rad: float, stall
 
 @pytest.mark.parametrize("stall_s", STALLS_S)
 def test_a_stall_during_a_stiffness_change_is_bounded(out_dir, stall_s):
-    options = stall_options(out_dir)
-    with Session(options) as s:
-        enable(s, equilibrium_rad=0.0, stiffness_Nm_per_rad=K_SOFT)
-        q_l_ref = float(s.latest.q_l_rad)
-        result = s.command("position", equilibrium_rad=0.0, stiffness_Nm_per_rad=K_STIFF)
-        since = s.time_of(result)
-        s.wait(0.05)  # the roller on its way
-        stall_at = s.now_s
-        stop_firmware_for(s, stall_s)
-        s.wait(1.0)
-        check_after(s, f"stiffness change, {1e3 * stall_s:.0f} ms stall", since, q_l_ref, stall_at)
+    def run():
+        with Session(stall_options(out_dir)) as s:
+            enable(s, equilibrium_rad=0.0, stiffness_Nm_per_rad=K_SOFT)
+            q_l_ref = float(s.latest.q_l_rad)
+            result = s.command("position", equilibrium_rad=0.0, stiffness_Nm_per_rad=K_STIFF)
+            since = s.time_of(result)
+            s.wait(0.05)  # the roller on its way
+            stall_at = s.now_s
+            stop_firmware_for(s, stall_s)
+            s.wait(1.0)
+            check_after(s, f"stiffness change, {1e3 * stall_s:.0f} ms stall", since, q_l_ref, stall_at)
+    with_retries(run)
 
 
 def settle_against_the_wall(s: Session, window_s: float = 0.3, spread_rad: float = 0.002) -> None:
@@ -114,12 +155,13 @@ def settle_against_the_wall(s: Session, window_s: float = 0.3, spread_rad: float
 
 @pytest.mark.parametrize("stall_s", STALLS_S)
 def test_a_stall_holding_against_a_wall_is_bounded(out_dir, stall_s):
-    options = stall_options(out_dir, wall_angle_rad=WALL_RAD)
-    with Session(options) as s:
-        enable(s, equilibrium_rad=WALL_RAD + WALL_PRESS_RAD, stiffness_Nm_per_rad=K_HOLD)
-        settle_against_the_wall(s)
-        q_l_ref = float(s.latest.q_l_rad)
-        since = s.now_s
-        stop_firmware_for(s, stall_s)
-        s.wait(1.0)
-        check_after(s, f"against the wall, {1e3 * stall_s:.0f} ms stall", since, q_l_ref, since)
+    def run():
+        with Session(stall_options(out_dir, wall_angle_rad=WALL_RAD)) as s:
+            enable(s, equilibrium_rad=WALL_RAD + WALL_PRESS_RAD, stiffness_Nm_per_rad=K_HOLD)
+            settle_against_the_wall(s)
+            q_l_ref = float(s.latest.q_l_rad)
+            since = s.now_s
+            stop_firmware_for(s, stall_s)
+            s.wait(1.0)
+            check_after(s, f"against the wall, {1e3 * stall_s:.0f} ms stall", since, q_l_ref, since)
+    with_retries(run)
