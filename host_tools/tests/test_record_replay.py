@@ -58,6 +58,26 @@ def test_a_recorded_demo_replays_within_tolerance(tmp_path):
     assert all(f["ok"] for f in result["fields"].values())
 
 
+def test_a_named_actuators_recording_replays_on_its_own_channels(tmp_path):
+    # A config with `name: knee` records knee/VSA_*; the replay takes the name from --config, and
+    # without it says which actuator the log holds.
+    require_private_netns()
+    from vsa_host.paths import DEFAULT_CONFIG
+
+    config = tmp_path / "knee.yaml"
+    config.write_text("name: knee\n" + DEFAULT_CONFIG.read_text())
+    log = tmp_path / "knee.lcmlog"
+    done = run_tool("demo", "--short", "--no-plots", "--config", str(config), "--out", str(tmp_path / "demo"),
+                    "--record", str(log))
+    assert done.returncode == 0, done.stdout + done.stderr
+    done = run_tool("replay", str(log), "--config", str(config), "--out", str(tmp_path / "replay"))
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "PASS" in done.stdout
+    unnamed = run_tool("replay", str(log), "--out", str(tmp_path / "unnamed"))
+    assert unnamed.returncode == 2
+    assert "no VSA_COMMAND messages; the log has it for knee" in unnamed.stderr
+
+
 def test_replay_refuses_a_log_without_commands(tmp_path):
     import lcm
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import sys
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -24,7 +25,7 @@ import numpy as np
 from . import attach, lcm_util, metrics, netns, script
 from .paths import DEFAULT_CONFIG, ROOT
 from .progress import SimProgress
-from .session import SIM_CONFIG, CommandResult, Session, SessionError, SessionOptions
+from .session import SIM_CONFIG, CommandResult, Session, SessionError, SessionOptions, config_actuator
 from .telemetry import Columns, fault_names, window
 
 DEFAULT_OUT = ROOT / "out" / "demo"
@@ -32,7 +33,13 @@ SCRIPT_START_S = 0.05        # the first command's firmware time (the loop has r
 STIFFNESS_TOLERANCE = 0.05   # "reached": within 5 % of the stiffness step (vsa_host.metrics)
 SETTLED_TAIL = 0.3           # averages over the last 30 % of a phase
 REALTIME_FEEDBACK_TIMEOUT_S = 0.1  # measured here: worst wake-up lateness 21-30 ms (PLATFORM.md)
-RECORD_CHANNELS = "VSA_(COMMAND|TELEMETRY|EVENTS|PLANT_STATE)"
+RECORD_BASES = (lcm_util.COMMAND, lcm_util.TELEMETRY, lcm_util.EVENTS, lcm_util.PLANT_STATE)
+
+
+def record_channels(actuator: str = "") -> str:
+    """What --record keeps (lcm-logger's --channel, a whole-name regex): the operator link and the
+    plant's state of this actuator, on its own channels (knee/VSA_... for a config named knee)."""
+    return "|".join(re.escape(lcm_util.channel(base, actuator)) for base in RECORD_BASES)
 
 
 @dataclass
@@ -369,7 +376,7 @@ def session_options(args: argparse.Namespace, params: DemoParams, private: bool)
                           sim_config=args.sim_config, config_overrides=overrides, wall_angle_rad=params.wall_angle_rad,
                           telemetry_rate_hz=args.telemetry_rate_hz, state_rate_hz=args.telemetry_rate_hz,
                           private_netns=private, log_dir=args.out / "logs", record=args.record,
-                          record_channels=".*" if args.record_all else RECORD_CHANNELS,
+                          record_channels=".*" if args.record_all else record_channels(config_actuator(args.config)),
                           **({"command_key": args.key} if args.key is not None else {}))
 
 
@@ -402,7 +409,8 @@ def main(argv: list[str] | None = None) -> int:
                 if args.record is not None:
                     from . import record
 
-                    record.merge_into(args.record, session.replay_path, (lcm_util.COMMAND,))  # vsa replay LOG
+                    record.merge_into(args.record, session.replay_path,  # vsa replay LOG
+                                      (lcm_util.channel(lcm_util.COMMAND, session.actuator),))
             # To the script's end: what the firmware did after it (the session stops on the host's
             # time) is not part of the run.
             end = runs[-1].t_to_s + 1e-9

@@ -117,6 +117,11 @@ class CanSessionOptions(SessionOptions):
             raise ValueError(f"realtime_telemetry_rate_hz {self.realtime_telemetry_rate_hz}: must be > 0")
 
 
+def config_actuator(config: Path) -> str:
+    """The actuator's name in its config (`name:`; "" unnamed): its LCM channels' prefix."""
+    return str((yaml.safe_load(Path(config).read_text()) or {}).get("name") or "")
+
+
 def with_overrides(config: Path, overrides: dict) -> str:
     """The YAML text of `config` with dotted keys replaced ("control.feedback_timeout_s": 0.1);
     a ValueError names a key the file does not have."""

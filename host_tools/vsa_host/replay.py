@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from . import lcm_util, log2csv, netns, telemetry
+from .options import config_actuator
 from .paths import DEFAULT_CONFIG, ROOT
 from .session import SIM_CONFIG, Session, SessionError, SessionOptions
 
@@ -64,24 +65,30 @@ class Recorded:
     commands: int                 # the operator commands the log holds
 
 
-def load_log(path: Path) -> Recorded:
-    """A lockstep recording: its telemetry, the plant's wall (VSA_PLANT_STATE) and its commands."""
+def load_log(path: Path, actuator: str = "") -> Recorded:
+    """A lockstep recording of the actuator called `actuator` ("": unnamed, unprefixed channels): its
+    telemetry, the plant's wall (VSA_PLANT_STATE) and its commands."""
     msgs, _, _ = log2csv.read_messages(path)
+    ch = {base: lcm_util.channel(base, actuator) for base in
+          (lcm_util.COMMAND, lcm_util.EVENTS, lcm_util.TELEMETRY, lcm_util.PLANT_STATE)}
     for needed in (lcm_util.COMMAND, lcm_util.EVENTS, lcm_util.TELEMETRY):
-        if not msgs.get(needed):
-            raise ReplayError(f"{path}: no {needed} messages (record a whole session: vsa record while it runs, "
-                              "or vsa demo --record LOG)")
-    tel = telemetry.columns(list(msgs[lcm_util.TELEMETRY]))
+        if not msgs.get(ch[needed]):
+            recorded = sorted({lcm_util.split_channel(c)[0] or "(unnamed)" for c in msgs
+                               if lcm_util.split_channel(c)[1] == needed})
+            hint = (f"; the log has it for {', '.join(recorded)}: give --config with that actuator's name"
+                    if recorded else " (record a whole session: vsa record while it runs, or vsa demo --record LOG)")
+            raise ReplayError(f"{path}: no {ch[needed]} messages{hint}")
+    tel = telemetry.columns(list(msgs[ch[lcm_util.TELEMETRY]]))
     if np.max(tel["lateness_max_s"]) > 0:
         raise ReplayError(f"{path}: a real-time recording (the loop woke late); only lockstep runs replay exactly")
     wall = None
-    for st in msgs.get(lcm_util.PLANT_STATE, []):
+    for st in msgs.get(ch[lcm_util.PLANT_STATE], []):
         if st.environment_kind == st.ENV_WALL:
             wall = st.wall_angle_rad
             break
     step = float(np.median(np.diff(tel["cycle"]))) if len(tel["cycle"]) > 1 else 1.0
     rate = 1.0 / (step * float(np.median(tel["period_s"])))
-    return Recorded(tel, wall, rate, len(msgs[lcm_util.COMMAND]))
+    return Recorded(tel, wall, rate, len(msgs[ch[lcm_util.COMMAND]]))
 
 
 def load_golden(folder: Path) -> tuple[Path, Recorded]:
@@ -215,7 +222,7 @@ def main(argv: list[str] | None = None) -> int:
             log, rec = load_golden(args.golden)
             out = args.out or Path(tempfile.mkdtemp(prefix="vsa-replay-"))
         else:
-            log, rec = args.log, load_log(args.log)
+            log, rec = args.log, load_log(args.log, config_actuator(args.config))
             out = args.out or args.log.with_name(args.log.name + "_replay")
         out.mkdir(parents=True, exist_ok=True)
         options = SessionOptions(config=args.config, sim_config=args.sim_config, wall_angle_rad=rec.wall_angle_rad,

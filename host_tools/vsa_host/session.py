@@ -30,7 +30,7 @@ import numpy as np
 
 from . import lcm_util, record, signing, telemetry
 from .lcm_link import CommandResult, LcmLink, SequenceCounter  # noqa: F401 (SequenceCounter: ctl)
-from .options import SIM_CONFIG, SessionOptions, with_overrides  # noqa: F401 (the public API)
+from .options import SIM_CONFIG, SessionOptions, config_actuator, with_overrides  # noqa: F401 (the public API)
 from .paths import binary
 from .plants import CanDrives, LcmPlant, open_lcm, plant_for  # noqa: F401 (open_lcm: ctl)
 from .supervisor import Child, SessionError, Supervisor  # noqa: F401
@@ -105,9 +105,7 @@ class Session:
     @property
     def actuator(self) -> str:
         """The actuator's name from its config (`name:`; "" unnamed): its channels' prefix."""
-        import yaml
-
-        return str((yaml.safe_load(self.config_path.read_text()) or {}).get("name") or "")
+        return config_actuator(self.config_path)
 
     def pump(self, timeout_s: float) -> None:
         """Handles messages once (heartbeats, stall and exit checks), for callers that keep
