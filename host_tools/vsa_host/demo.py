@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 import sys
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -33,13 +32,8 @@ SCRIPT_START_S = 0.05        # the first command's firmware time (the loop has r
 STIFFNESS_TOLERANCE = 0.05   # "reached": within 5 % of the stiffness step (vsa_host.metrics)
 SETTLED_TAIL = 0.3           # averages over the last 30 % of a phase
 REALTIME_FEEDBACK_TIMEOUT_S = 0.1  # measured here: worst wake-up lateness 21-30 ms (PLATFORM.md)
+# What --record keeps: the operator link and the plant's state, on the actuator's own channels.
 RECORD_BASES = (lcm_util.COMMAND, lcm_util.TELEMETRY, lcm_util.EVENTS, lcm_util.PLANT_STATE)
-
-
-def record_channels(actuator: str = "") -> str:
-    """What --record keeps (lcm-logger's --channel, a whole-name regex): the operator link and the
-    plant's state of this actuator, on its own channels (knee/VSA_... for a config named knee)."""
-    return "|".join(re.escape(lcm_util.channel(base, actuator)) for base in RECORD_BASES)
 
 
 @dataclass
@@ -376,7 +370,7 @@ def session_options(args: argparse.Namespace, params: DemoParams, private: bool)
                           sim_config=args.sim_config, config_overrides=overrides, wall_angle_rad=params.wall_angle_rad,
                           telemetry_rate_hz=args.telemetry_rate_hz, state_rate_hz=args.telemetry_rate_hz,
                           private_netns=private, log_dir=args.out / "logs", record=args.record,
-                          record_channels=".*" if args.record_all else record_channels(config_actuator(args.config)),
+                          record_channels=".*" if args.record_all else lcm_util.actuator_channels_regex(config_actuator(args.config), RECORD_BASES),
                           **({"command_key": args.key} if args.key is not None else {}))
 
 

@@ -84,10 +84,11 @@ def channel_type(name: str) -> str:
     return CHANNEL_TYPES[split_channel(name)[1]]
 
 
-def actuator_channels_regex(actuator: str = "") -> str:
-    """A channel regex (lcm-logger --channel, lcm-spy) matching exactly the actuator's channels."""
+def actuator_channels_regex(actuator: str = "", bases=CHANNELS) -> str:
+    """A channel regex (lcm-logger --channel, lcm-spy) matching exactly the actuator's channels
+    (those of `bases`, default all)."""
     prefix = re.escape(check_actuator_name(actuator) + "/") if actuator else ""
-    return prefix + "(" + "|".join(re.escape(c) for c in CHANNELS) + ")"
+    return prefix + "(" + "|".join(re.escape(c) for c in bases) + ")"
 
 
 def types_dir():
