@@ -19,8 +19,8 @@ sensors:
   motor2_velocity_noise_rad_per_s: 0.0
   link_velocity_noise_rad_per_s: 0.0
   feedback_latency_s: 0.0              # a whole number of substeps, at most 512 of them
-  motor2_encoder_absolute: 1           # 1 absolute, in the ball screw's frame; 0 incremental: reads 0 at Reset
-  encoder_offset_seed: 0               # 0: motor 1 and the link read 0 at q = 0; n >= 1: seeded offsets in (-pi, pi]
+  motor2_encoder_absolute: 0           # 1 absolute, in the ball screw's frame; 0 incremental: reads 0 at Reset
+  encoder_offset_seed: 1               # 0: motor 1 and the link read 0 at q = 0; n >= 1: seeded offsets in (-pi, pi]
 spring:
   model: 1                             # 1 elastica, tabulated (the truth); 2 small-deflection closed form
   table_x_r_points: 161                # table grid over the roller travel

@@ -444,7 +444,8 @@ def homing_run(tmp_path_factory):
 
         out = {{}}
         with Session(SessionOptions(log_dir=Path({str(folder / "logs")!r}), sim_config=Path({str(sim)!r}),
-                                    config_overrides={{"homing.required": 1}})) as s:
+                                    config_overrides={{"homing.required": 1, "homing.at_startup": 0}},
+                                    bring_up=False)) as s:
             with Actuator(url=s.options.lcm_url) as a:
                 t = a.telemetry(fresh=True)
                 out["before"] = {{"homed": bool(t.homed), "faults": a.faults()}}
@@ -495,7 +496,7 @@ def calibration_run(tmp_path_factory):
         kept = Path({str(kept)!r})
         def options(name):
             return SessionOptions(log_dir=Path({str(folder)!r}) / name, sim_config=Path({str(sim)!r}),
-                                  firmware_args=["--calibration", str(kept)])
+                                  firmware_args=["--calibration", str(kept)], bring_up=False)
         out = {{}}
         with Session(options("first")) as s:
             with Actuator(url=s.options.lcm_url) as a:

@@ -114,6 +114,7 @@ def test_ctl_home_drives_the_screw_into_its_stop_and_back(running):
     m = re.search(r"vsa ctl: homed: x_r ([0-9.]+) mm, offset ([0-9.-]+) mm, mode (\w+)", done.stdout)
     assert m, done.stdout
     assert float(m.group(1)) == pytest.approx(53.0, abs=0.05)  # the stop at 55 mm, backed off by 2 mm
-    assert float(m.group(2)) == pytest.approx(15.0, abs=0.05)  # the plant's screw reads as home_offset_m says
+    # The plant's screw encoder is incremental: it read 0 where the rollers stood at power-up (initial.x_r_m).
+    assert float(m.group(2)) == pytest.approx(35.0, abs=0.05)
     status = json.loads(ctl(running, "status", "--json").stdout)
     assert status["homed"] and status["homing_phase"] == 0

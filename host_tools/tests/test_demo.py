@@ -55,12 +55,13 @@ def test_demo_plots_show_the_script(demo):
     assert positions["wall at 0.5 rad"]["y_max"] == 0.5
     link = positions["link q_l"]
     assert 0.49 < link["y_max"] < 0.52 and abs(link["y_last"]) < 0.02
-    # Commanded stiffness: 30 and 250 N·m/rad only; the estimate stays within 5 % of that range.
+    # Commanded stiffness: 30 and 250 N·m/rad only; the estimate stays within 5 % of that range, or
+    # of where the bring-up left the rollers: homed, 2 mm from the soft end stop (k 22.6 N·m/rad).
     stiffness = drawn["stiffness.png"]
     commanded = stiffness["commanded (target)"]
     assert (commanded["y_min"], commanded["y_max"]) == (30.0, 250.0)
     estimate = stiffness["estimated k (firmware's table)"]
-    assert 0.95 * 30.0 < estimate["y_min"] and estimate["y_max"] < 1.05 * 250.0
+    assert 0.95 * 22.6 < estimate["y_min"] < 0.95 * 30.0 and estimate["y_max"] < 1.05 * 250.0
     # Torque mode asks 6 N·m; the spring's torque on the link peaks at the stiff wall (~11 N·m).
     torques = drawn["torques.png"]
     ref = torques["torque reference (torque mode)"]

@@ -52,6 +52,7 @@ IDENTITY_TIMEOUT_S = 2.0   # the firmware answers a request within ~0.1 s, and s
 SETTLE_TIMEOUT_S = 10.0
 HOME_TIMEOUT_S = 10.0  # homing.timeout_s is 3 s; a loaded host's real time is slower
 HEARTBEAT_S = 0.1          # firmware time between repeats of the last accepted command
+ONE_SHOT_MODES = ("home", "zero")  # never repeated as a heartbeat: a repeat would home or zero again
 PENDING_MAX = 256          # commands whose answers are still looked for (the oldest are forgotten)
 DRAIN_MAX = 1000           # messages handled per poll after the first
 # Fields a command's caller sets (the rest are the builder's: utime, sequence, mode, tag).
@@ -563,7 +564,7 @@ class Actuator:
             self._repeat = previous  # the firmware goes on with the previous one
             raise CommandRefused(result)
         kept = {k: v for k, v in fields.items() if k != "clear_faults"}
-        self._repeat = (mode_value, kept) if result.mode not in ("idle", "home", "zero") else None
+        self._repeat = (mode_value, kept) if result.mode not in ("idle", *ONE_SHOT_MODES) else None
         self._repeat_sent_utime = self.latest.utime if self.latest is not None else None
         return result
 

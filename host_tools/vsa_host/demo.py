@@ -101,6 +101,7 @@ class Summary:
     motor2_hold: dict = field(default_factory=dict)
     commands: dict = field(default_factory=dict)
     loop: dict = field(default_factory=dict)
+    bring_up: dict = field(default_factory=dict)
     failures: list = field(default_factory=list)
 
 
@@ -243,6 +244,7 @@ def summarize(tel: Columns, state: Columns, runs: list[PhaseRun], session: Sessi
         "compute_max_ms": float(tel["compute_max_s"][-1] * 1e3), "read_p99_ms": float(np.percentile(tel["read_s"], 99) * 1e3),
         "telemetry_dropped": int(tel["telemetry_dropped"][-1]), "cycles": int(tel["cycle"][-1]),
     }
+    s.bring_up = session.bring_up_summary()
     s.failures = sanity_failures(tel, s, params)
     trips = session.watchdog_trips()
     if trips:
@@ -283,6 +285,12 @@ def sanity_failures(tel: Columns, s: Summary, params: DemoParams) -> list[str]:
 
 def format_summary(s: Summary) -> str:
     lines = [f"vsa demo: {s.duration_s:.2f} s of firmware time, {s.clock} clock"]
+    b = s.bring_up
+    if b:
+        homed = (f"homed at {b['homed_s']:.2f} s (screw offset {b['screw_offset_m'] * 1e3:.2f} mm, rollers at "
+                 f"{b['x_r_m'] * 1e3:.2f} mm)" if b["homed_s"] is not None else "not homed (homing.required 0)")
+        lines.append(f"  bring-up: {b['end_s']:.2f} s before t = 0: zeros motor 1 {b['motor1_zero_rad']:+.4f} rad, "
+                     f"link {b['link_zero_rad']:+.4f} rad; {homed}")
     lines.append("  tracking of the shaped equilibrium reference:")
     for name in ("move", "return"):
         t = s.tracking.get(name)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 
 from . import lcm_util, telemetry
-from .actuator import CommandResult, SequenceCounter, apply_answer, command_message, encode_command  # noqa: F401
+from .actuator import ONE_SHOT_MODES, CommandResult, SequenceCounter, apply_answer, command_message, encode_command  # noqa: F401
 
 PUMP_BATCH = 1000
 
@@ -74,6 +74,8 @@ class LcmLink:
         self._last_sent_s = self.now_s
         if heartbeat:
             self.heartbeats += 1
+        elif result.mode in ONE_SHOT_MODES:
+            self._last = None  # a homing or a zero is not repeated: nothing is, until the next command
         else:
             self._last = (mode_value, dict(fields))
         return result

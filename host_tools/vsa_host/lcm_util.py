@@ -206,9 +206,50 @@ class Decoded:
     def __iter__(self):
         return (self[i] for i in range(len(self._raw)))
 
+    def since(self, start: int) -> "DecodedTail":
+        """The messages from index `start` on, as a live view (nothing decoded here)."""
+        return DecodedTail(self, start)
+
+    def first_index(self, at_or_after) -> int | None:
+        """The first index whose message has at_or_after(message) true, for a condition that
+        stays true once it holds (messages in time order: a bisection); None if none."""
+        lo, hi = 0, len(self._raw)
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if at_or_after(self[mid]):
+                hi = mid
+            else:
+                lo = mid + 1
+        return lo if lo < len(self._raw) else None
+
     def clear(self) -> None:
         self._raw.clear()
         self._decoded.clear()
+
+
+class DecodedTail:
+    """Decoded's messages from one index on: len, indexing (negative too), iteration."""
+
+    def __init__(self, decoded: Decoded, start: int):
+        self._all = decoded
+        self._start = start
+
+    def __len__(self) -> int:
+        return max(len(self._all) - self._start, 0)
+
+    def __bool__(self) -> bool:
+        return len(self) > 0
+
+    def __getitem__(self, index: int):
+        n = len(self)
+        if index < 0:
+            index += n
+        if not 0 <= index < n:
+            raise IndexError(index)
+        return self._all[self._start + index]
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
 
 
 class Recorder:

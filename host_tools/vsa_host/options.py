@@ -49,6 +49,9 @@ class SessionOptions:
     script: list | None = None
     script_end_s: float = 0.0            # firmware time the script runs to (heartbeats until then)
     replay: Path | None = None           # a recorded LCM log to replay instead (vsa_firmware --replay)
+    # The actuator's bring-up before the script or the first command (vsa_host.script.bring_up:
+    # encoder zeros, homing as the config asks); the session's time 0 after it. False: none.
+    bring_up: bool = True
     plant_args: list[str] = field(default_factory=list)
     firmware_args: list[str] = field(default_factory=list)
     # A command key file: the firmware gets --command-key, every command is signed with it

@@ -473,9 +473,11 @@ class Result:
 
 
 def evaluate(scn: Scenario, hal: str, tel: dict, rate_hz: float, watchdog_s: float,
-             fault_events: list[tuple[int, int]] | None = None) -> Result:
+             fault_events: list[tuple[int, int]] | None = None, origin_cycles: int = 0) -> Result:
     """Checks a run's telemetry (columns, every cycle) against the scenario's expectations;
-    fault_events, (cycle, faults_raised) of the firmware's KIND_FAULTS events, must name the same."""
+    fault_events, (cycle, faults_raised) of the firmware's KIND_FAULTS events, must name the same.
+    The scenario's times count from cycle origin_cycles (the bring-up's end: the session's
+    telemetry starts there, and what the bring-up raised and cleared before it is not counted)."""
     import numpy as np
 
     from . import telemetry
@@ -493,8 +495,8 @@ def evaluate(scn: Scenario, hal: str, tel: dict, rate_hz: float, watchdog_s: flo
             i = int(np.nonzero(~np.isfinite(a))[0][0])
             r.failures.append(f"telemetry {name} not finite at cycle {int(cycles[i])}")
     faults = np.asarray(tel["faults"], dtype=np.int64) & 0xFFFFFFFF
-    start = safe_from_cycle(scn, rate_hz, watchdog_s)
-    clears = sorted(cycle_of(s.t_s, rate_hz) for s in scn.script if s.fields.get("clear_faults"))
+    start = safe_from_cycle(scn, rate_hz, watchdog_s) + origin_cycles
+    clears = sorted(cycle_of(s.t_s, rate_hz) + origin_cycles for s in scn.script if s.fields.get("clear_faults"))
     clear_after = next((c for c in clears if c > start), None)
     before_clear = cycles < clear_after if clear_after is not None else np.ones(len(cycles), bool)
     raised = 0
@@ -507,7 +509,7 @@ def evaluate(scn: Scenario, hal: str, tel: dict, rate_hz: float, watchdog_s: flo
     if fault_events is not None:
         by_events = 0
         for cycle, bits in fault_events:
-            if clear_after is None or cycle < clear_after:
+            if cycle > origin_cycles and (clear_after is None or cycle < clear_after):
                 by_events |= bits & 0xFFFFFFFF
         if telemetry.fault_names(by_events) != r.raised:
             r.failures.append(f"events name {telemetry.fault_names(by_events) or 'none'}, telemetry {r.raised or 'none'}")
@@ -597,7 +599,6 @@ def _run_once(scn: Scenario, hal: str, out: Path) -> Result:
     watchdog_s = float(control["command_watchdog_s"])
     steps, script_end_s = operator_script(scn, rate_hz)
     schedule = log_dir / "faults.txt"
-    schedule.write_text(schedule_text(scn, rate_hz, CAN_BRINGUP_TORQUE_FRAMES if hal == "can" else 0))
     common = dict(script=steps, script_end_s=script_end_s, log_dir=log_dir, telemetry_rate_hz=rate_hz,
                   lockstep_watchdog_s=None, config_overrides=dict(scn.config), command_key=None,
                   wall_angle_rad=scn.wall_rad)
@@ -617,8 +618,13 @@ def _run_once(scn: Scenario, hal: str, out: Path) -> Result:
     dying = None
     stopped: list[dict] = []
     state: dict = {}
+    session = Session(options)
+    # The scenario's times count from the end of the actuator's bring-up, as the session's do.
+    _, origin_s = session.bring_up_plan()
+    origin_cycles = int(round(origin_s * rate_hz))
+    schedule.write_text(schedule_text(scn, rate_hz, origin_cycles + (CAN_BRINGUP_TORQUE_FRAMES if hal == "can" else 0)))
     try:
-        with Session(options) as s:
+        with session as s:
             if any(f.kind == "death" for f in scn.faults):
                 # The plant's death is the scenario: its exit is not the session's failure (it is
                 # no longer watched; stopped here, by its PID, if it is still there).
@@ -645,9 +651,9 @@ def _run_once(scn: Scenario, hal: str, out: Path) -> Result:
         r = Result(scn.name, hal, [], None, scn.expect[hal].within_cycles, scn.expect[hal].safe, [f"session: {e}"])
         r.wall_s = time.monotonic() - started
         return r
-    r = evaluate(scn, hal, tel, rate_hz, watchdog_s, events)
+    r = evaluate(scn, hal, tel, rate_hz, watchdog_s, events, origin_cycles)
     if stalls:
-        r.stall = stall_report(scn, tel, state, stopped, config_used, r)
+        r.stall = stall_report(scn, tel, state, stopped, config_used, r, origin_s)
     r.wall_s = time.monotonic() - started
     return r
 
@@ -684,7 +690,8 @@ def _stall_firmware(s, f: Fault) -> dict:
             "duration_ms": f.params["duration_ms"]}
 
 
-def stall_report(scn: Scenario, tel: dict, state: dict, stopped: list[dict], config: Path, r: Result) -> dict:
+def stall_report(scn: Scenario, tel: dict, state: dict, stopped: list[dict], config: Path, r: Result,
+                 origin_s: float = 0.0) -> dict:
     """Figures of a stall run from the plant's true state, from the first stall to the run's end;
     appends to r.failures what must never happen (overspeed, the roller on an end stop, the
     deflection past its limit)."""
@@ -732,13 +739,13 @@ def stall_report(scn: Scenario, tel: dict, state: dict, stopped: list[dict], con
     raised = 0
     for bits in np.unique(faults):
         raised |= int(bits)
-    t_fw = np.asarray(tel["utime"]) * 1e-6
+    t_fw = np.asarray(tel["utime"]) * 1e-6 - origin_s
     start_s = scn.script[0].t_s + 0.01  # the first command clears a start-up fault
     before = np.nonzero((faults != 0) & (t_fw > start_s) & (t_fw < first["at_firmware_s"]))[0]
     void = ""
     if len(before):
         i = int(before[0])
-        void = (f"{', '.join(telemetry.fault_names(int(faults[i])))} at {tel['utime'][i] * 1e-6:.3f} s, "
+        void = (f"{', '.join(telemetry.fault_names(int(faults[i])))} at {t_fw[i]:.3f} s, "
                 f"before the stall at {first['at_firmware_s']:.3f} s")
     return {"void": void, "duration_ms": first["duration_ms"], "stopped_ms": first["stopped_s"] * 1e3,
             "outcome": ("idled: " + ", ".join(telemetry.fault_names(raised))) if raised else "rode through",

@@ -19,7 +19,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import lcm_util, telemetry
-from .actuator import CommandResult, SequenceCounter, command_message, encode_command
+from .actuator import ONE_SHOT_MODES, CommandResult, SequenceCounter, command_message, encode_command
+
+BRING_UP_ZERO_S = 0.01   # the first zero: the first feedback is in (cycle 1), the plant at rest
+BRING_UP_SETTLE_S = 0.02  # from the last bring-up step to the session's own time 0
 
 
 @dataclass
@@ -30,6 +33,31 @@ class Step:
     mode: str
     fields: dict = field(default_factory=dict)
     label: str = ""
+
+
+def bring_up(config: dict) -> tuple[list[Step], float]:
+    """The bring-up a session goes through before its own script, as the actuator's config asks
+    for it (docs/design.md, Bring-up), and the firmware time [s] the session's time 0 is at (a
+    whole number of control cycles):
+
+      zero, clear_faults  encoder zeros at rest (zeros not yet known may read a deflection or a
+                          link angle past its limit: that fault latched at start-up is cleared
+                          with it, and homing at start-up waits for no fault)
+      home                if homing.required and not homing.at_startup (at_startup: it homes itself)
+      zero                once homing is over (homing.timeout_s bounds it: past it, fault
+                          homing): a zero refused above because homing had begun is taken here
+    """
+    rate_hz = float(config["control"]["rate_hz"])
+    homing = config.get("homing") or {}
+    required, at_startup = int(homing.get("required", 0)), int(homing.get("at_startup", 0))
+    steps = [Step(BRING_UP_ZERO_S, "zero", {"clear_faults": True}, "bring-up: zero")]
+    if required or at_startup:
+        if not at_startup:
+            steps.append(Step(2 * BRING_UP_ZERO_S, "home", {}, "bring-up: home"))
+        done_s = steps[-1].t_s + float(homing["timeout_s"])
+        steps.append(Step(done_s, "zero", {}, "bring-up: zero after homing"))
+    origin_s = round((steps[-1].t_s + BRING_UP_SETTLE_S) * rate_hz) / rate_hz
+    return steps, origin_s
 
 
 def cycle_of(t_s: float, rate_hz: float) -> int:
@@ -85,7 +113,7 @@ def write(path: Path, steps: list[Step], end_s: float, rate_hz: float, heartbeat
         for i, step in enumerate(steps):
             results.append(put(step.t_s, step))
             until_s = steps[i + 1].t_s if i + 1 < len(steps) else end_s
-            if heartbeat_s > 0:
+            if heartbeat_s > 0 and step.mode not in ONE_SHOT_MODES:
                 n = 1
                 while step.t_s + n * heartbeat_s < until_s - 0.5 / rate_hz:
                     put(step.t_s + n * heartbeat_s, step)

@@ -6,6 +6,11 @@
         s.wait(1.0)                                               # one second of firmware time
         tel = s.telemetry()                                       # columns, t_s from the first sample
 
+Every session goes through the actuator's bring-up first (script.bring_up: the encoder zeros,
+homing as the config asks), as on hardware; its time axis starts after it: t_s, now_s, a
+script's t_s and telemetry() count from the end of the bring-up (SessionOptions.bring_up False:
+from the firmware's start, nothing sent before the caller's first command).
+
 A Session composes four parts, each its own module:
   supervisor.Supervisor  the programs it starts (own process group, log in log_dir, stopped by PID)
   lcm_link.LcmLink       commands with sequence numbers, heartbeats, telemetry/events/state collected
@@ -20,6 +25,7 @@ bounded in wall time and fails with the tail of a dead process's log.
 """
 from __future__ import annotations
 
+import dataclasses
 import signal
 import tempfile
 import time
@@ -56,6 +62,9 @@ class Session:
         self._last_check = 0.0
         self.script_results: list[CommandResult] = []  # a script's steps, answered by their events
         self.script_heartbeats = 0
+        self.bring_up_results: list[CommandResult] = []  # the bring-up's commands, answered
+        self.origin_s = 0.0  # the firmware time (the clock's) the session's time 0 is at: the bring-up's end
+        self._origin_index: int | None = None  # the first telemetry sample at or after it
         self.clock = self.plant.clock(self.config_path)
         self.telemetry_rate_hz = self.plant.telemetry_rate_hz(self.config_path)
 
@@ -138,17 +147,36 @@ class Session:
             return Path(o.replay)
         return self.log_dir / "script.lcmlog" if o.script is not None else None
 
-    def _write_script(self) -> None:
-        # The script's commands are answered like sent ones: their events fill in the results.
+    @property
+    def brings_up(self) -> bool:
+        """Whether this session runs the bring-up (a replayed log carries its own)."""
+        return self.options.bring_up and self.options.replay is None
+
+    def _config(self) -> dict:
         import yaml
 
+        return yaml.safe_load(self.config_path.read_text())
+
+    def bring_up_plan(self) -> tuple[list, float]:
+        """The bring-up's steps (firmware time) and the firmware time this session's time 0 is at,
+        for a scripted session (script.bring_up; none without the bring-up)."""
+        from . import script
+
+        return script.bring_up(self._config()) if self.brings_up else ([], 0.0)
+
+    def _write_script(self) -> None:
+        # The script's commands are answered like sent ones: their events fill in the results.
         from . import script
 
         o = self.options
-        self._script_rate_hz = float(yaml.safe_load(self.config_path.read_text())["control"]["rate_hz"])
-        self.script_results, self.script_heartbeats = script.write(
-            self.replay_path, o.script, o.script_end_s, self._script_rate_hz, o.heartbeat_s, actuator=self.actuator)
-        self.link.commands.extend(self.script_results)
+        self._script_rate_hz = float(self._config()["control"]["rate_hz"])
+        bring_up, self.origin_s = self.bring_up_plan()
+        steps = bring_up + [dataclasses.replace(s, t_s=s.t_s + self.origin_s) for s in o.script]
+        results, self.script_heartbeats = script.write(
+            self.replay_path, steps, o.script_end_s + self.origin_s, self._script_rate_hz, o.heartbeat_s,
+            actuator=self.actuator)
+        self.bring_up_results, self.script_results = results[:len(bring_up)], results[len(bring_up):]
+        self.link.commands.extend(results)
 
     def start(self) -> None:
         """Starts the logger (if asked), the plant and the firmware; returns at the first telemetry."""
@@ -177,6 +205,60 @@ class Session:
         self.link.last_telemetry_wall = time.monotonic()
         self.wait_wall(lambda: self.link.telemetry_count > 0, o.start_timeout_s, self.plant.first_telemetry,
                        stall_ok=True)
+        if self.brings_up:
+            self._bring_up_scripted() if o.script is not None else self._bring_up_live()
+
+    # ------------------------------------------------------------------ bring-up
+    def _bring_up_scripted(self) -> None:
+        """Runs the script's bring-up to the session's time 0 and checks it ended ready."""
+        from . import script
+
+        steps, _ = script.bring_up(self._config())
+        self.wait(-self.now_s)
+        last = self._answer(self.bring_up_results[-1], steps[-1])
+        self._check_ready(last)
+
+    def _bring_up_live(self) -> None:
+        """The bring-up, sent as an operator would: zero (clearing what wrong zeros latched), home
+        when the config asks and the firmware does not do it by itself, wait for homed, zero."""
+        homing = self._config().get("homing") or {}
+        required, at_startup = int(homing.get("required", 0)), int(homing.get("at_startup", 0))
+        t = self.latest
+        since = t.cycle  # what the telemetry says from the cycle after the last command taken
+        if t.faults and telemetry.mode_name(t.mode) != "home":
+            since = max(since, self.command("zero", clear_faults=True).cycle)  # refused: the last zero says why
+        if required or at_startup:
+            if not at_startup:
+                since = max(since, self.command("home").cycle)
+            timeout_s = 10.0 + 3.0 * float(homing["timeout_s"])
+            self.wait_telemetry(lambda t: t.cycle > since and (t.faults or (t.homed and telemetry.mode_name(t.mode) != "home")),
+                                timeout_s, "the end of homing (bring-up)")
+        self._check_ready(self.command("zero"))
+        self.origin_s = self.clock.now_s(self.link.telemetry_messages)
+
+    def bring_up_summary(self) -> dict:
+        """What the bring-up did, from its telemetry: the firmware time it ended at, when the
+        screw was homed (None: not homed) and where, the zeros it set ({} without a bring-up)."""
+        msgs = self.link.telemetry_messages if self.link is not None else []
+        if not self.brings_up or not msgs or self.now_s < 0:
+            return {}
+        end = msgs.first_index(lambda m: self.clock.now_s([m]) >= self.origin_s - 1e-9)
+        t = msgs[end if end is not None else -1]
+        homed = msgs.first_index(lambda m: m.homed)
+        return {"end_s": self.origin_s, "homed_s": self.clock.now_s([msgs[homed]]) if homed is not None else None,
+                "x_r_m": t.x_r_m, "screw_offset_m": t.screw_offset_m, "motor1_zero_rad": t.motor1_zero_rad,
+                "link_zero_rad": t.link_zero_rad}
+
+    def _check_ready(self, zero: CommandResult) -> None:
+        t = self.latest
+        homing = self._config().get("homing") or {}
+        if t.faults:
+            raise SessionError(f"bring-up: faults latched: {', '.join(telemetry.fault_names(t.faults))} "
+                               f"(homing {telemetry.homing_phase_name(t.homing_phase)})")
+        if int(homing.get("required", 0)) and not t.homed:
+            raise SessionError(f"bring-up: not homed (homing {telemetry.homing_phase_name(t.homing_phase)})")
+        if zero.refused:
+            raise SessionError(f"bring-up: the encoder zero was refused: {zero.reason_name}")
 
     def stop(self) -> dict[str, int | None]:
         """Stops the firmware, then the plant, then the logger (so the log has the end); returns
@@ -233,12 +315,22 @@ class Session:
 
     # ------------------------------------------------------------------ time
     def _telemetry_messages(self) -> list:
-        return self.link.telemetry_messages if self.link is not None else []
+        """The session's telemetry: from the first sample at or after the bring-up's end."""
+        msgs = self.link.telemetry_messages if self.link is not None else []
+        if self.origin_s <= 0.0 or not msgs:
+            return msgs
+        if self._origin_index is None:
+            self._origin_index = msgs.first_index(lambda m: self.clock.now_s([m]) >= self.origin_s - 1e-9)
+            if self._origin_index is None:
+                return []
+        return msgs.since(self._origin_index)
 
     @property
     def now_s(self) -> float:
-        """The session's clock at the latest telemetry [s] (the time base's: firmware time, or cycles)."""
-        return self.clock.now_s(self._telemetry_messages())
+        """The session's clock at the latest telemetry [s] (the time base's: firmware time, or
+        cycles), from the end of the bring-up (negative during it)."""
+        msgs = self.link.telemetry_messages if self.link is not None else []
+        return self.clock.now_s(msgs) - self.origin_s if msgs else 0.0
 
     @property
     def elapsed_s(self) -> float:
@@ -284,21 +376,24 @@ class Session:
             raise SessionError(f"script step {step}: this session's script has {len(self.script_results)} steps "
                                "(give SessionOptions.script to run one)")
         until_s = steps[step + 1].t_s if step + 1 < len(steps) else o.script_end_s
-        result = self.script_results[step]
         self.wait(until_s - self.now_s, progress=progress)
+        return self._answer(self.script_results[step], dataclasses.replace(steps[step], t_s=steps[step].t_s + self.origin_s))
+
+    def _answer(self, result: CommandResult, step) -> CommandResult:
+        """A script step's answer (step.t_s in firmware time), from its event or the telemetry."""
         try:
             self.wait_wall(lambda: result.sequence in self.link.results, 2.0, "")
         except SessionError:
             # Its event lost on the way (udpm drops under load): the script says the cycle, the
             # telemetry the outcome (last_command_sequence/_reason of the samples after it).
-            self._answer_from_telemetry(result, steps[step])
+            self._answer_from_telemetry(result, step)
         return self.link.results[result.sequence]
 
     def _answer_from_telemetry(self, result: CommandResult, step) -> None:
         from . import script
 
         cycle = script.cycle_of(step.t_s, self._script_rate_hz)
-        for m in self._telemetry_messages():
+        for m in self.link.telemetry_messages:
             if m.cycle >= cycle and m.last_command_sequence == result.sequence:
                 result.reason = m.last_command_reason
                 result.reason_name = telemetry.reason_name(m.last_command_reason)
@@ -352,7 +447,7 @@ class Session:
             return []
         tripped = tel["watchdog_tripped"] > 0
         if self.options.script is not None:
-            tripped &= tel["utime"] * 1e-6 <= self.options.script_end_s
+            tripped &= tel["utime"] * 1e-6 <= self.options.script_end_s + self.origin_s
         rising = tripped & ~np.concatenate(([False], tripped[:-1]))
         return [float(t) for t in tel["t_s"][rising]]
 

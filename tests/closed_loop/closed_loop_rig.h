@@ -27,10 +27,16 @@
 namespace vsa::testing {
 
 
+/// The product's actuator with its screw taken as homed: the shipped config homes at start-up
+/// (homing.required, at_startup), and a rig starts where a homed actuator is (the plant's absolute
+/// screw encoder, NoisySimConfig). Homing itself: homing_test.cpp, with the flags back on.
 inline ActuatorConfig DefaultActuator() {
   const ConfigLoad load = LoadActuatorConfig(std::string(VSA_SOURCE_DIR) + "/config/default_actuator.yaml");
   EXPECT_TRUE(load.ok) << load.error;
-  return load.config;
+  ActuatorConfig config = load.config;
+  config.homing.required = 0;
+  config.homing.at_startup = 0;
+  return config;
 }
 
 class ClosedLoopRig {

@@ -94,6 +94,18 @@ TEST(Homing, TwentySeededStartsHomeWithinTolerance) {
   EXPECT_GT(hi, 0.045);
 }
 
+TEST(Homing, ItEndsIdleOnlyWithMotor2AtRestSoTheRollersStayWhereTheyBackedOff) {
+  // The plant's screw has no loss without an axial load: a motor 2 left turning when the drives go
+  // idle coasts the rollers back toward the stop (1.2 mm in 2 s, before homing waited for rest).
+  ClosedLoopRig rig(HomingActuator(), RandomStart(3));
+  for (int i = 0; i < ClosedLoopRig::Cycles(5.0) && !rig.status().homed; ++i) rig.Cycle();
+  ASSERT_TRUE(rig.status().homed);
+  EXPECT_EQ(rig.status().mode, Mode::kIdle);
+  const double backed_off = rig.truth().x_r_m;
+  for (int i = 0; i < ClosedLoopRig::Cycles(2.0); ++i) rig.Cycle();
+  EXPECT_LE(std::fabs(rig.truth().x_r_m - backed_off), 0.1e-3) << "the rollers coasted after homing";
+}
+
 TEST(Homing, WithoutHomingTheIncrementalEncoderMisleadsTheStiffness) {
   // The reason homing exists: the same start taken as x_r = home_offset_m + count (the old
   // assumption) is off by the start's distance from home_offset_m.

@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 import lcm_scenarios as base
-from lcm_scenarios import CONFIG, FIRMWARE, PLANT, SIM_CONFIG, Rig, check
+from lcm_scenarios import CONFIG, FIRMWARE, PLANT, Rig, check, no_bring_up_pair
 from vsa_host import lcm_util
 from vsa_host.paths import BUILD, ROOT
 
@@ -46,10 +46,13 @@ def sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def named_config(workdir: Path, name: str) -> Path:
+def named_config(workdir: Path, name: str, ready: bool = False) -> Path:
+    """The shipped actuator config named `name`; ready: one that needs no bring-up (with
+    no_bring_up_pair's plant)."""
     path = workdir / f"{name}.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(f"name: {name}\n" + CONFIG.read_text())
+    config = no_bring_up_pair(workdir)[0] if ready else CONFIG
+    path.write_text(f"name: {name}\n" + config.read_text())
     return path
 
 
@@ -76,6 +79,7 @@ def scenario_identity(workdir: Path) -> None:
         rig.start_plant("lockstep")
         rig.start_firmware("--lockstep")
         rig.wait_for_telemetry()
+        rig.bring_up()
         rig.wait_cycle(200)
         i = request_identity(rig, "")
         print("identity received on VSA_IDENTITY:\n" + show(i))
@@ -134,7 +138,7 @@ def scenario_identity(workdir: Path) -> None:
 
 def scenario_two_named(workdir: Path) -> None:
     names = ("knee", "hip")
-    configs = {n: named_config(workdir, n) for n in names}
+    configs = {n: named_config(workdir, n, ready=True) for n in names}  # two actuators on one bus: each starts ready
     channels = [lcm_util.channel(c, n) for n in names
                 for c in (lcm_util.TELEMETRY, lcm_util.EVENTS, lcm_util.IDENTITY, lcm_util.PLANT_STATE)]
     rig = Rig(workdir)
@@ -144,7 +148,7 @@ def scenario_two_named(workdir: Path) -> None:
     rig.rec = lcm_util.Recorder(rig.lc, channels + unprefixed)
     try:
         for n in names:
-            rig.start(f"plant_{n}", [PLANT, "--config", configs[n], "--sim-config", SIM_CONFIG, "--clock",
+            rig.start(f"plant_{n}", [PLANT, "--config", configs[n], "--sim-config", no_bring_up_pair(workdir)[1], "--clock",
                                      "lockstep"])
             rig.start(f"firmware_{n}", [FIRMWARE, "--config", configs[n], "--lockstep"])
         tel = {n: rig.rec.messages[lcm_util.channel(lcm_util.TELEMETRY, n)] for n in names}

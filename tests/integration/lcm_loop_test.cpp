@@ -83,6 +83,30 @@ class LcmLoopTest : public ::testing::Test {
     ASSERT_TRUE(queues_->commands.TryPush(command));
   }
 
+  // The shipped actuator's bring-up: it homes the ball screw at start-up (homing.at_startup, the
+  // plant's screw encoder incremental), then the operator zeros motor 1 and the link at rest.
+  void BringUp() {
+    // The plant's encoder offsets read a deflection past its limit: that fault holds homing back.
+    Run(2);  // the first estimate is in: a zero before it is refused
+    ActuatorCommand first;
+    first.sequence = 1;
+    first.mode = static_cast<std::uint8_t>(Mode::kZero);
+    first.clear_faults = true;
+    ASSERT_TRUE(queues_->commands.TryPush(first));
+    for (int i = 0; i < 4000 && !controller_->status().homed; ++i) Run(1);
+    ASSERT_TRUE(controller_->status().homed) << "not homed after 4 s of start-up homing; faults "
+                                             << controller_->status().faults << ", phase "
+                                             << static_cast<int>(controller_->status().homing_phase);
+    ActuatorCommand zero;
+    zero.sequence = 2;
+    zero.mode = static_cast<std::uint8_t>(Mode::kZero);
+    ASSERT_TRUE(queues_->commands.TryPush(zero));
+    const std::uint32_t before = controller_->status().calibrations;
+    Run(2);
+    ASSERT_EQ(controller_->status().calibrations, before + 1) << "the zero was not taken";
+    ASSERT_EQ(controller_->status().faults, 0u);
+  }
+
   // Runs `cycles` cycles at the nominal period on simulated time; returns q_l of each cycle.
   std::vector<double> Run(int cycles) {
     std::vector<double> q_l;
@@ -107,8 +131,8 @@ class LcmLoopTest : public ::testing::Test {
 };
 
 TEST_F(LcmLoopTest, EquilibriumStepSettlesWithin2PercentIn500msWithAtMost10PercentOvershoot) {
-  Run(10);  // idle, at rest
-  Submit(1, 0.5, 200.0);
+  BringUp();  // idle, at rest, homed and zeroed
+  Submit(3, 0.5, 200.0);
   const std::vector<double> q_l = Run(1001);
   ASSERT_EQ(q_l.size(), 1001u);
   const double peak = *std::max_element(q_l.begin(), q_l.end());
@@ -121,8 +145,8 @@ TEST_F(LcmLoopTest, EquilibriumStepSettlesWithin2PercentIn500msWithAtMost10Perce
 }
 
 TEST_F(LcmLoopTest, ControlCycleDoesNotAllocate) {
-  Run(10);
-  Submit(1, 0.3, 300.0);
+  BringUp();
+  Submit(3, 0.3, 300.0);
   Run(100);  // warm: every code path of a moving actuator taken once
   lcm_bridge::TelemetrySample sample;
   testing::StartCountingAllocations();

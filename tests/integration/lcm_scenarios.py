@@ -61,8 +61,8 @@ class Rig:
         self.procs[name] = proc
         return proc
 
-    def start_plant(self, clock: str = "lockstep", *extra) -> None:
-        self.start("plant", [PLANT, "--config", CONFIG, "--sim-config", SIM_CONFIG, "--clock", clock, *extra])
+    def start_plant(self, clock: str = "lockstep", *extra, sim_config: Path = SIM_CONFIG) -> None:
+        self.start("plant", [PLANT, "--config", CONFIG, "--sim-config", sim_config, "--clock", clock, *extra])
 
     def start_firmware(self, *extra, config: Path = CONFIG) -> None:
         self.start("firmware", [FIRMWARE, "--config", config, *extra])
@@ -126,6 +126,25 @@ class Rig:
     def wait_for_telemetry(self, timeout_s: float = 20.0) -> None:
         self.wait(lambda: len(self.telemetry) > 0, timeout_s, "the firmware's first telemetry")
 
+    def bring_up(self, timeout_s: float = 30.0) -> int:
+        """The shipped actuator's bring-up, as vsa_host.session runs it: zero (clearing what the
+        plant's encoder offsets latched), the homing the firmware starts by itself, zero; returns
+        the cycle of the last zero (from the next one on, nothing is latched)."""
+        zero = T.actuator_command_t.MODE_ZERO
+        self.wait_command_event(self.send(zero, clear_faults=True))
+        self.wait(lambda: self.telemetry[-1].homed and self.telemetry[-1].mode != T.actuator_command_t.MODE_HOME,
+                  timeout_s, "the end of homing")
+        event = self.wait_command_event(self.send(zero))
+        check(event.command_reason == T.telemetry_t.REASON_ACCEPTED, f"bring-up: the zero refused, reason "
+              f"{event.command_reason}")
+        self.ready_cycle = event.cycle
+        return event.cycle
+
+    @property
+    def ready_telemetry(self) -> list:
+        """Telemetry after the bring-up."""
+        return [m for m in self.telemetry if m.cycle > getattr(self, "ready_cycle", -1)]
+
     def wait_command_event(self, sequence: int, timeout_s: float = 10.0):
         found = []
 
@@ -157,12 +176,31 @@ def check(condition: bool, message: str) -> None:
         raise AssertionError(message)
 
 
+# An actuator that needs no bring-up, for the scenarios about the link rather than the actuator
+# (determinism to the last bit from rest, signed commands only, two actuators on one bus): the
+# screw encoder absolute and the firmware told so, motor 1 and the link reading true.
+NO_BRING_UP = {"homing.required": 0, "homing.at_startup": 0}
+NO_BRING_UP_PLANT = {"sensors.motor2_encoder_absolute": 1, "sensors.encoder_offset_seed": 0}
+
+
+def no_bring_up_pair(workdir: Path, config: Path = CONFIG) -> tuple[Path, Path]:
+    """(actuator config, sim config) copies in workdir for a pair that starts ready."""
+    from vsa_host.options import with_overrides
+
+    workdir.mkdir(parents=True, exist_ok=True)
+    actuator, sim = workdir / "ready_actuator.yaml", workdir / "ready_sim.yaml"
+    actuator.write_text(with_overrides(config, NO_BRING_UP))
+    sim.write_text(with_overrides(SIM_CONFIG, NO_BRING_UP_PLANT))
+    return actuator, sim
+
+
 def lockstep_rig(workdir: Path, *firmware_extra, config: Path = CONFIG) -> Rig:
     rig = Rig(workdir)
     try:
         rig.start_plant("lockstep")
         rig.start_firmware("--lockstep", *firmware_extra, config=config)
         rig.wait_for_telemetry()
+        rig.bring_up()
     except BaseException:
         rig.close()
         raise
@@ -195,10 +233,14 @@ def step_response(workdir: Path, k: float, enable_first: bool) -> list[tuple]:
     rig = Rig(workdir)
     rig.rec.close()
     rig.rec = lcm_util.Recorder(rig.lc, [lcm_util.TELEMETRY, lcm_util.EVENTS, lcm_util.PLANT_STATE])
+    # From rest to the last bit: no bring-up, whose commands land on the wall clock's cycles.
+    config, sim = no_bring_up_pair(workdir) if not enable_first else (CONFIG, SIM_CONFIG)
     try:
-        rig.start_plant("lockstep", "--state-rate-hz", "1000")
-        rig.start_firmware("--lockstep")
+        rig.start_plant("lockstep", "--state-rate-hz", "1000", sim_config=sim)
+        rig.start_firmware("--lockstep", config=config)
         rig.wait_for_telemetry()
+        if enable_first:
+            rig.bring_up()
         accepted = (T.telemetry_t.REASON_ACCEPTED, T.telemetry_t.REASON_STIFFNESS_OUT_OF_RANGE)
         if enable_first:
             enable = rig.wait_command_event(rig.send(T.actuator_command_t.MODE_POSITION, equilibrium_rad=0.0,
@@ -229,7 +271,7 @@ def step_response(workdir: Path, k: float, enable_first: bool) -> list[tuple]:
         check(r.overshoot <= 0.10, f"k={k}: overshoot {100 * r.overshoot:.2f} % > 10 %")
         check(abs(end.q_m1_rad - STEP_RAD) < 0.002 and abs(end.q_l_rad - STEP_RAD) < 0.002,
               f"k={k}: ended at q_m1 {end.q_m1_rad:.4f}, q_l {end.q_l_rad:.4f} rad, not on the equilibrium")
-        check(all(m.faults == 0 for m in rig.telemetry), f"k={k}: a fault was raised")
+        check(all(m.faults == 0 for m in rig.ready_telemetry), f"k={k}: a fault was raised")
         trace = [tuple(getattr(truth[c], f) for f in STATE_FIELDS) for c in range(c0, c0 + 1001)]
         cycles = rig.by_cycle()
         lost = [c for c in range(c0, c0 + 1001) if c not in cycles]
@@ -472,8 +514,9 @@ def scenario_signed_probe(workdir: Path) -> None:
     m, e = T.actuator_command_t, T.event_t
     sequence = lcm_link.SequenceCounter()
     try:
-        rig.start_plant("lockstep", "--state-rate-hz", "100")
-        rig.start_firmware("--lockstep", "--command-key", key_path)
+        config, sim = no_bring_up_pair(workdir)  # every command signed: the probe's own
+        rig.start_plant("lockstep", "--state-rate-hz", "100", sim_config=sim)
+        rig.start_firmware("--lockstep", "--command-key", key_path, config=config)
         rig.wait_for_telemetry()
         check(rig.telemetry[-1].commands_signed, "telemetry does not say commands must be signed")
         check("commands must be signed" in rig.log("firmware"), "the firmware did not say it wants signed commands")
@@ -568,7 +611,7 @@ def scenario_signed_probe(workdir: Path) -> None:
         rig.killed.discard("firmware")
         rig.rec.drain()  # the old firmware's last messages
         last_cycle = rig.telemetry[-1].cycle
-        rig.start_firmware("--lockstep", "--command-key", key_path)
+        rig.start_firmware("--lockstep", "--command-key", key_path, config=config)
         rig.wait(lambda: rig.telemetry[-1].cycle < last_cycle, 30.0, "the restarted firmware's telemetry")
         replay("after the firmware restarted", "expired")
         # The new firmware met the plant mid-run (a feedback timeout is latched): clear it, signed.

@@ -80,8 +80,8 @@ control:                    # the firmware's cycle (vsa/config/control_config.h)
   sweep_period_max_s: 3600.0
   zero_rest_speed_rad_per_s: 0.05   # the zero command: motor 1 and the link at rest, slower than this
 homing:                     # the ball screw's zero (docs/design.md, Homing)
-  required: 0               # 1: the screw encoder is incremental: stiffness refused until homed
-  at_startup: 0             # 1: home once feedback is there, before any command
+  required: 1               # 1: the screw encoder is incremental: stiffness refused until homed; 0 absolute
+  at_startup: 1             # 1: home once feedback is there, before any command; 0 on request only
   direction: 1              # 1 toward spring.x_r_max_m (the soft end), -1 toward x_r_min_m
   stop_x_r_m: 0.055         # the roller's position at that end stop
   speed_m_per_s: 0.02       # approach speed

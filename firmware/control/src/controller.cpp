@@ -7,6 +7,10 @@
 #include <numbers>
 
 namespace vsa {
+namespace {
+// Homing's back-off is over when motor 2 moves slower than this fraction of the approach speed.
+constexpr double kHomingRestFraction = 0.002;
+}  // namespace
 
 ConfigError CheckControlConfig(const ActuatorConfig& c) {
   const ConfigError actuator = CheckConsistency(c);
@@ -235,6 +239,7 @@ void Controller::StartHoming() {
   status_.homed = false;
   status_.homing_phase = HomingPhase::kApproach;
   homing_s_ = 0.0;
+  backoff_rest_s_ = -1.0;
   homing_.Start(status_.q_m2_rad);
 }
 
@@ -263,13 +268,29 @@ MotorCommand Controller::RunHoming(double dt_s) {
   }
   s.x_r_ref_m = backoff_x_r_m_;
   const double q_m2_target = DriveRoller(backoff_x_r_m_, dt_s, &out);
-  // Backed off: the profile has arrived and the roller is there, at rest.
+  // Backed off: the profile has arrived and the roller is there, at rest for homing.stall_time_s
+  // judged by the angle it moved in that window (the velocity estimate is too noisy for a speed
+  // this low): the drives may go idle only once motor 2 has stopped, or the screw coasts on.
   const bool arrived = roller_.reference_rad() == q_m2_target && roller_.reference_speed_rad_per_s() == 0.0;
-  if (arrived && std::fabs(s.x_r_m - backoff_x_r_m_) < 2.0e-5 &&
-      std::fabs(s.dq_m2_rad_per_s) < 0.05 * config_.homing.speed_m_per_s * rad_per_m_) {
-    EndHoming(true);
-    if (s.mode == Mode::kIdle) return MotorCommand{};
+  if (!arrived || std::fabs(s.x_r_m - backoff_x_r_m_) >= 2.0e-5) {
+    backoff_rest_s_ = -1.0;
+    return out;
   }
+  if (backoff_rest_s_ < 0.0) {
+    backoff_rest_s_ = 0.0;
+    backoff_rest_q_m2_ = s.q_m2_rad;
+    return out;
+  }
+  backoff_rest_s_ += dt_s;
+  if (backoff_rest_s_ < config_.homing.stall_time_s) return out;
+  const double mean_speed = std::fabs(s.q_m2_rad - backoff_rest_q_m2_) / backoff_rest_s_;
+  if (mean_speed >= kHomingRestFraction * config_.homing.speed_m_per_s * rad_per_m_) {
+    backoff_rest_s_ = 0.0;  // still moving: a new window from here
+    backoff_rest_q_m2_ = s.q_m2_rad;
+    return out;
+  }
+  EndHoming(true);
+  if (s.mode == Mode::kIdle) return MotorCommand{};
   return out;
 }
 

@@ -43,7 +43,8 @@ TEST_F(PlantConfigFileTest, DefaultFileLoads) {
   EXPECT_EQ(dut.config.integrator.substep_hz, 10000.0);
   EXPECT_EQ(dut.config.drives.lag_s, defaults.drives.lag_s);
   EXPECT_EQ(dut.config.sensors.seed, 1);
-  EXPECT_EQ(dut.config.sensors.motor2_encoder_absolute, 1);
+  EXPECT_EQ(dut.config.sensors.motor2_encoder_absolute, 0);  // the shipped plant: incremental, homed at start-up
+  EXPECT_EQ(dut.config.sensors.encoder_offset_seed, 1);
   EXPECT_EQ(dut.config.spring.model, static_cast<int>(SpringTruth::kElasticaTable));
   EXPECT_EQ(dut.config.mechanism.roller_stop_stiffness_N_per_m, defaults.mechanism.roller_stop_stiffness_N_per_m);
   EXPECT_EQ(dut.config.initial.x_r_m, 0.035);
@@ -84,8 +85,8 @@ TEST_F(PlantConfigFileTest, UnknownEnvironmentKindIsRefused) {
 }
 
 TEST_F(PlantConfigFileTest, FractionalSeedIsRefused) {
-  const std::string text = With("seed: 1 ", "seed: 1.5 ");
-  ExpectRefused(text, LineOf(text, "seed:"), "sensors.seed", "an integer >= 1");
+  const std::string text = With("  seed: 1 ", "  seed: 1.5 ");
+  ExpectRefused(text, LineOf(text, "  seed:"), "sensors.seed", "an integer >= 1");
 }
 
 TEST_F(PlantConfigFileTest, LatencyMustBeWholeSubsteps) {
@@ -112,23 +113,23 @@ TEST_F(PlantConfigFileTest, InitialRollerOutsideTravelIsRefused) {
 }
 
 TEST_F(PlantConfigFileTest, Motor2EncoderIsAbsoluteOrIncremental) {
-  const PlantSimConfigLoad incremental = Parse(With("motor2_encoder_absolute: 1 ", "motor2_encoder_absolute: 0 "));
-  ASSERT_TRUE(incremental.ok) << incremental.error;
-  EXPECT_EQ(incremental.config.sensors.motor2_encoder_absolute, 0);
-  const std::string two = With("motor2_encoder_absolute: 1 ", "motor2_encoder_absolute: 2 ");
+  const PlantSimConfigLoad absolute = Parse(With("motor2_encoder_absolute: 0 ", "motor2_encoder_absolute: 1 "));
+  ASSERT_TRUE(absolute.ok) << absolute.error;
+  EXPECT_EQ(absolute.config.sensors.motor2_encoder_absolute, 1);
+  const std::string two = With("motor2_encoder_absolute: 0 ", "motor2_encoder_absolute: 2 ");
   ExpectRefused(two, LineOf(two, "motor2_encoder_absolute"), "sensors.motor2_encoder_absolute",
                 "must be 1 (absolute: in the ball screw's frame) or 0 (incremental");
   for (const char* bad : {"0.5", "1.5"}) {  // the reader refuses a fraction for an int, never truncates it
-    const std::string text = With("motor2_encoder_absolute: 1 ", std::string("motor2_encoder_absolute: ") + bad + " ");
+    const std::string text = With("motor2_encoder_absolute: 0 ", std::string("motor2_encoder_absolute: ") + bad + " ");
     ExpectRefused(text, LineOf(text, "motor2_encoder_absolute"), "sensors.motor2_encoder_absolute",
                   "must be a whole number");
   }
-  const std::string huge = With("motor2_encoder_absolute: 1 ", "motor2_encoder_absolute: 3.0e9 ");
+  const std::string huge = With("motor2_encoder_absolute: 0 ", "motor2_encoder_absolute: 3.0e9 ");
   ExpectRefused(huge, LineOf(huge, "motor2_encoder_absolute"), "sensors.motor2_encoder_absolute", "at most");
-  const std::string negative = With("motor2_encoder_absolute: 1 ", "motor2_encoder_absolute: -1 ");
+  const std::string negative = With("motor2_encoder_absolute: 0 ", "motor2_encoder_absolute: -1 ");
   ExpectRefused(negative, LineOf(negative, "motor2_encoder_absolute"), "sensors.motor2_encoder_absolute",
                 "must be a number >= 0, got -1");
-  const std::string missing = With("  motor2_encoder_absolute: 1 ", "  ");
+  const std::string missing = With("  motor2_encoder_absolute: 0 ", "  ");
   const PlantSimConfigLoad dut = Parse(missing);
   EXPECT_FALSE(dut.ok);
   EXPECT_NE(dut.error.find("sensors.motor2_encoder_absolute: missing (required)"), std::string::npos) << dut.error;

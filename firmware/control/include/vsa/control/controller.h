@@ -119,6 +119,8 @@ class Controller {
   Mode homing_return_ = Mode::kIdle;  // the mode homing ends in
   double homing_s_ = 0.0;             // time homing has run
   double backoff_x_r_m_ = 0.0;        // where the roller backs off to
+  double backoff_rest_s_ = -1.0;      // how long it has been there (< 0: not there)
+  double backoff_rest_q_m2_ = 0.0;    // motor 2's angle when that window began
   bool startup_homing_done_ = false;  // homing.at_startup has started its one homing
   double raw_q_m1_rad_ = 0.0, raw_q_l_rad_ = 0.0;  // the last finite feedback, before the zeros
 };
