@@ -20,8 +20,11 @@ def test_the_golden_session_replays_within_tolerance(tmp_path):
     result = json.loads((tmp_path / "replay.json").read_text())
     setup = json.loads((replay.GOLDEN / "setup.json").read_text())
     assert result["commands"] == setup["commands"] > 50
-    # Every recorded sample (50 Hz over the whole --short session) compared on its own cycle.
-    assert result["samples_compared"] == result["samples_recorded"] == setup["cycles"] // 20
+    # Every recorded sample (50 Hz over the whole --short session, from the end of its bring-up)
+    # compared on its own cycle.
+    assert setup["first_cycle"] > 3000  # the bring-up: zero, homing (homing.timeout_s 3 s), zero
+    assert result["samples_compared"] == result["samples_recorded"] == \
+        (setup["cycles"] - setup["first_cycle"]) // 20 + 1
     assert all(f["ok"] for f in result["fields"].values())
 
 

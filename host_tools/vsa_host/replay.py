@@ -189,9 +189,11 @@ def regenerate_golden(folder: Path, private: bool) -> int:
                 w.writerow([int(float(r["cycle"]))] + [repr(float(r[n])) for n in TOLERANCES])
         commands = summary["commands"]["sent"]
         (folder / "setup.json").write_text(json.dumps({
-            "from": "host_tools/vsa demo --short (lockstep), default actuator and sim configs",
+            "from": "host_tools/vsa demo --short (lockstep), default actuator and sim configs; the telemetry "
+                    "from the end of the bring-up (first_cycle), its commands in the log",
             "wall_angle_rad": demo.DemoParams().wall_angle_rad, "telemetry_rate_hz": GOLDEN_RATE_HZ,
-            "commands": commands, "cycles": int(rows[-1]["cycle"]) if rows else 0,
+            "commands": commands, "first_cycle": int(rows[0]["cycle"]) if rows else 0,
+            "cycles": int(rows[-1]["cycle"]) if rows else 0,
         }, indent=2) + "\n")
     print(f"vsa replay: wrote the golden session to {folder} ({commands} commands, {len(rows)} telemetry samples)")
     return 0
