@@ -19,7 +19,7 @@ import pytest
 
 from vsa_host import bench, candump_check, metrics
 from harness import drives_stats
-from vsa_host.can_demo import BusNumbers, bus_numbers, format_bus, parse_candump
+from vsa_host.can_demo import SET_INPUT_TORQUE, BusNumbers, bus_numbers, format_bus, parse_candump
 from vsa_host.options import CanSessionOptions
 from vsa_host.session import Session
 
@@ -138,7 +138,14 @@ def test_the_capture_of_the_run_decodes_entirely_with_the_dbc(run: Run):
     rate_hz = 1.0 / run.period_s
     want = bench.budget(run.can_config, run.actuator_config, rate_hz)["frames_per_s"]
     got = run.bus.per_cycle
-    measured = {"Set_Input_Torque": got.get("Set_Input_Torque", 0.0), "Set_Input_Pos": got.get("Set_Input_Pos", 0.0),
+    # The bring-up's homing (not in the running schedule): motor 2's drive in torque mode, a
+    # Set_Input_Torque to node 2 each of its cycles in place of the Set_Input_Pos schedule.
+    frames = parse_candump(run.capture)
+    homing = sum(1 for f in frames if f.cmd == SET_INPUT_TORQUE and f.node == 2 and f.data is not None) / run.bus.cycles
+    print(f"\nhoming in the bring-up: {homing:.3f} of the capture's {run.bus.cycles} cycles")
+    assert 0.05 < homing < 0.5  # the bring-up homed, and the run is mostly the running schedule
+    measured = {"Set_Input_Torque": got.get("Set_Input_Torque", 0.0) - homing,
+                "Set_Input_Pos": got.get("Set_Input_Pos", 0.0) / (1.0 - homing),
                 "Get_Encoder_Estimates": got.get("Get_Encoder_Estimates", 0.0), "Get_Torques": got.get("Get_Torques", 0.0),
                 "Get_Error": got.get("Get_Error", 0.0)}
     computed = {"Set_Input_Torque": want["motor1_command"] / rate_hz, "Set_Input_Pos": want["motor2_command"] / rate_hz,
