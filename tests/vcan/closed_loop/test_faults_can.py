@@ -66,7 +66,9 @@ def test_silent_drives_fault_within_three_cycles_and_get_zero_torque(session):
     session.wait_telemetry(lambda t: t.faults & T.FAULT_FEEDBACK_TIMEOUT, WAIT_S, "the feedback timeout fault")
     tel = session.telemetry()
     f = int(np.nonzero(tel["faults"])[0][0])
-    fault = next((e for e in session.events() if e.kind == lcm_util.types().event_t.KIND_FAULTS), None)
+    # The first fault event of the session (the bring-up's, before its time 0, cleared by its zero, not).
+    fault = next((e for e in session.events()
+                  if e.kind == lcm_util.types().event_t.KIND_FAULTS and e.cycle >= tel["cycle"][0]), None)
     assert fault is not None, "no fault event on VSA_EVENTS"  # events are never decimated
     # Every cycle since the silence was stale: the stale cycles up to the faulting one, from the
     # counters (exact whatever the telemetry's decimation).

@@ -22,9 +22,11 @@ HOMING = {"homing.required": 1, "homing.at_startup": 1}
 
 def homing_session(out_dir, seed: int) -> Session:
     sim = out_dir / f"sim_seed{seed}.yaml"
-    sim.write_text(with_overrides(SIM_CONFIG, {"initial.x_r_seed": seed, "sensors.motor2_encoder_absolute": 0}))
+    sim.write_text(with_overrides(SIM_CONFIG, {"initial.x_r_seed": seed, "sensors.motor2_encoder_absolute": 0,
+                                               "sensors.encoder_offset_seed": 0}))  # the zeros: not this test
+    # Homing itself is the test: no session bring-up (it would home before the first command).
     return Session(CanSessionOptions(log_dir=out_dir / f"seed{seed}", sim_config=sim, config_overrides=HOMING,
-                                     start_timeout_s=60.0))
+                                     start_timeout_s=60.0, bring_up=False))
 
 
 def test_seeded_starts_home_over_can(out_dir):
