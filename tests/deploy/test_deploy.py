@@ -61,11 +61,8 @@ def board_config(out: Path) -> Path:
     """The product's actuator config with a 250 Hz cycle and a feedback timeout that rides through the
     emulator's stalls (the spring section is unchanged: the firmware's table check passes)."""
     text = (ROOT / "config" / "default_actuator.yaml").read_text()
-    # Not yet through the bring-up (its screw taken as absolute, its plant's encoders reading true):
-    # with the shipped bring-up the service went inactive after the flash; not understood yet.
     for key, value in (("rate_hz", "250.0"), ("telemetry_rate_hz", "50.0"), ("command_watchdog_s", "30.0"),
-                       ("feedback_timeout_s", "1.0"), ("drive_ready_timeout_s", "5.0"),
-                       ("required", "0"), ("at_startup", "0")):
+                       ("feedback_timeout_s", "1.0"), ("drive_ready_timeout_s", "5.0")):
         text, n = re.subn(rf"^(  {key}:)\s*[0-9.eE+-]+", rf"\g<1> {value}", text, count=1, flags=re.M)
         assert n == 1, f"control.{key} not found in default_actuator.yaml"
     out.write_text("# the deploy tier's actuator: default_actuator.yaml at 250 Hz for an emulated board\n" + text)
@@ -130,12 +127,8 @@ def board(tmp_path_factory):
 def start_plant(b, config: Path, log_name: str) -> subprocess.Popen:
     """The sim plant on the host side of the veth (its channels follow the config's name)."""
     log = open(b.dir / log_name, "w")
-    from vsa_host.options import with_overrides
-
-    sim = b.dir / "board_sim_plant.yaml"
-    sim.write_text(with_overrides(ROOT / "config" / "sim_plant.yaml",
-                                  {"sensors.motor2_encoder_absolute": 1, "sensors.encoder_offset_seed": 0}))
-    return subprocess.Popen(b.host_side([str(PLANT), "--config", str(config), "--sim-config", str(sim),
+    return subprocess.Popen(b.host_side([str(PLANT), "--config", str(config), "--sim-config",
+                                         str(ROOT / "config" / "sim_plant.yaml"),
                                          "--lcm-url", LCM_URL, "--state-rate-hz", "0"]),
                             stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
 

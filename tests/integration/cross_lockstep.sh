@@ -18,7 +18,11 @@ ip link set lo multicast on
 ip route add 224.0.0.0/4 dev lo
 log=$(mktemp -d)
 trap 'kill "$plant_pid" 2>/dev/null || true; rm -rf "$log"' EXIT
-"$plant" --config "$config" --sim-config "$sim_config" --clock lockstep >"$log/plant" 2>&1 &
+# No operator here to zero the encoders: the plant's read true (a zero-less deflection would latch
+# its limit at the first cycle); its screw stays incremental, so the firmware homes at start.
+sed 's/^\(  encoder_offset_seed:\) *[0-9]*/\1 0/' "$sim_config" >"$log/sim.yaml"
+grep -q '^  encoder_offset_seed: 0' "$log/sim.yaml" || { echo "cross_lockstep: no sensors.encoder_offset_seed in $sim_config"; exit 1; }
+"$plant" --config "$config" --sim-config "$log/sim.yaml" --clock lockstep >"$log/plant" 2>&1 &
 plant_pid=$!
 # The firmware waits for the plant (--start-timeout) and gives each lockstep answer 2 s: the
 # emulator is slow, and a loaded machine slower; the test asserts what happened, not how fast.

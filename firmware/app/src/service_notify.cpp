@@ -25,7 +25,11 @@ std::string Hex(std::uint32_t value) {
 bool ServiceNotifyOptionsFromEnvironment(ServiceNotifyOptions* options, std::string* error) {
   const char* value = std::getenv("VSA_WATCHDOG_FAULTS");
   const std::string text = value != nullptr ? value : "";
-  if (text.empty() || text == "all") {
+  if (text.empty() || text == "link") {
+    options->stop_feeding_faults = kRestartableFaults;
+    return true;
+  }
+  if (text == "all") {
     options->stop_feeding_faults = 0xffffffffu;
     return true;
   }
@@ -40,8 +44,9 @@ bool ServiceNotifyOptionsFromEnvironment(ServiceNotifyOptions* options, std::str
     return true;
   }
   *error = "VSA_WATCHDOG_FAULTS '" + text +
-           "': allowed: all (any latched fault stops feeding the systemd watchdog), none (only a stalled loop "
-           "does), or a fault mask in hex, e.g. 0x100";
+           "': allowed: link (the default: the faults a restart can mend, " + Hex(kRestartableFaults) +
+           ": feedback_timeout, drive, bus, bad_feedback), all (any latched fault stops feeding the systemd "
+           "watchdog), none (only a stalled loop does), or a fault mask in hex, e.g. 0x100";
   return false;
 }
 

@@ -172,7 +172,7 @@ TEST_F(ServiceNotifyTest, ALatchedFaultStopsTheFeedingUnlessMaskedOut) {
   Pending();
   heartbeat_.Beat(2, kFaultFeedbackTimeout | kFaultDrive);
   EXPECT_EQ(dut.Tick(), Check::kFaulted);
-  heartbeat_.Beat(3, kFaultFeedbackTimeout | kFaultDrive);
+  heartbeat_.Beat(3, kFaultFeedbackTimeout | kFaultDrive | kFaultDeflectionLimit);
   EXPECT_EQ(dut.Tick(), Check::kFaulted);
   std::vector<std::string> got = Pending();
   ASSERT_EQ(got.size(), 1u);
@@ -192,6 +192,23 @@ TEST_F(ServiceNotifyTest, ALatchedFaultStopsTheFeedingUnlessMaskedOut) {
   EXPECT_EQ(got[2], "STATUS=latched faults 0x100 at cycle 5: watchdog not fed");
 }
 
+TEST_F(ServiceNotifyTest, TheActuatorsOwnFaultsKeepTheFeedingByDefault) {
+  // A first power-up: the encoder zeros not yet known, the deflection reads past its limit. A
+  // restart would meet it again; the firmware must stay up for vsa calibrate to zero it.
+  ServiceNotifyOptions options;
+  options.ready_after_cycles = 1;
+  ServiceNotifier dut(heartbeat_, options);
+  heartbeat_.Beat(1, kFaultDeflectionLimit | kFaultLinkRange);
+  ASSERT_EQ(dut.Tick(), Check::kReady);
+  for (std::uint32_t fault : {kFaultDeflectionLimit, kFaultLinkRange, kFaultRollerTravel, kFaultOverspeed,
+                              kFaultHoming, kFaultConfig}) {
+    heartbeat_.Beat(2 + dut.feeds(), fault);
+    EXPECT_EQ(dut.Tick(), Check::kFed) << "fault " << fault;
+  }
+  heartbeat_.Beat(20, kFaultDeflectionLimit | kFaultBus);  // the link's own: restart
+  EXPECT_EQ(dut.Tick(), Check::kFaulted);
+}
+
 // Not about the socket: runs also without libsystemd.
 TEST(ServiceNotifyOptionsTest, WhichFaultsStopTheFeedingComesFromTheEnvironment) {
   struct Row {
@@ -199,7 +216,8 @@ TEST(ServiceNotifyOptionsTest, WhichFaultsStopTheFeedingComesFromTheEnvironment)
     bool ok;
     std::uint32_t mask;
   };
-  const Row rows[] = {{nullptr, true, 0xffffffffu}, {"", true, 0xffffffffu}, {"all", true, 0xffffffffu},
+  const Row rows[] = {{nullptr, true, kRestartableFaults}, {"", true, kRestartableFaults},
+                      {"link", true, kRestartableFaults}, {"all", true, 0xffffffffu},
                       {"none", true, 0u},           {"0x104", true, 0x104u}, {"0x0", true, 0u},
                       {"104", false, 0},            {"0x", false, 0},        {"0x1g", false, 0},
                       {"0x100000000", false, 0},    {"some", false, 0}};
@@ -219,7 +237,7 @@ TEST(ServiceNotifyOptionsTest, WhichFaultsStopTheFeedingComesFromTheEnvironment)
       EXPECT_EQ(options.stop_feeding_faults, row.mask) << label;
     } else {
       EXPECT_EQ(options.stop_feeding_faults, 7u) << label << ": untouched when refused";
-      EXPECT_NE(error.find("VSA_WATCHDOG_FAULTS '" + label + "': allowed: all"), std::string::npos) << error;
+      EXPECT_NE(error.find("VSA_WATCHDOG_FAULTS '" + label + "': allowed: link"), std::string::npos) << error;
     }
   }
   unsetenv("VSA_WATCHDOG_FAULTS");

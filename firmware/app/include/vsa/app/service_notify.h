@@ -12,22 +12,33 @@
 #include <thread>
 
 #include "vsa/app/loop_heartbeat.h"
+#include "vsa/control/status.h"
 #include "vsa/rt/doorbell.h"
 
 namespace vsa::app {
+
+/// The faults a restart of the process can mend: the link to the drives or the plant (no fresh
+/// feedback, a drive's error, the bus, bad feedback). The others are the actuator's own state
+/// (a deflection or a link angle past its limit, the roller outside its travel, an overspeed, a
+/// homing that met no stop, a refused config): a restart meets them again at its first cycle, and
+/// a restart loop ends at systemd's start limit with no firmware left for `vsa calibrate` or
+/// `vsa ctl clear` to reach. At a first power-up the encoder zeros are not known yet and the
+/// deflection reads past its limit: exactly the case that needs the firmware running.
+constexpr std::uint32_t kRestartableFaults = kFaultFeedbackTimeout | kFaultDrive | kFaultBus | kFaultBadFeedback;
 
 struct ServiceNotifyOptions {
   /// READY=1 once the loop has run this many cycles (the HAL's first answers came in).
   std::uint64_t ready_after_cycles = 10;
   /// Latched faults (FaultBit) that stop the watchdog feeding: a faulted loop is restarted by
   /// systemd (the controller comes back disabled: nothing moves until an operator enables it).
-  std::uint32_t stop_feeding_faults = 0xffffffffu;
+  std::uint32_t stop_feeding_faults = kRestartableFaults;
   /// The watchdog interval; 0: from the environment systemd gives ($WATCHDOG_USEC, $WATCHDOG_PID).
   std::int64_t watchdog_interval_us = 0;
 };
 
-/// Reads $VSA_WATCHDOG_FAULTS into `options->stop_feeding_faults`: unset or "all" (any latched
-/// fault stops the feeding), "none" (only a stalled loop does), or a FaultBit mask ("0x104").
+/// Reads $VSA_WATCHDOG_FAULTS into `options->stop_feeding_faults`: unset or "link"
+/// (kRestartableFaults), "all" (any latched fault stops the feeding), "none" (only a stalled loop
+/// does), or a FaultBit mask ("0x104").
 /// False, with `error` naming the value and what is allowed, on anything else.
 bool ServiceNotifyOptionsFromEnvironment(ServiceNotifyOptions* options, std::string* error);
 
