@@ -219,3 +219,9 @@ def test_a_void_stall_run_is_a_skip_with_its_reason_not_a_pass():
     r = scenario.Result("stall_x", "sim", [], 0, 0, "ride_or_idle", skipped="too busy")
     assert r.passed and "SKIP: too busy" in scenario.table([r])
     assert scenario.stall_table([r]) == ""
+
+
+def test_the_fault_names_a_scenario_may_expect_are_telemetrys():
+    from vsa_host import telemetry
+
+    assert scenario.FAULT_BITS == tuple(n for n in telemetry.fault_names(0xFFFFFFFF) if not n.startswith("unknown"))

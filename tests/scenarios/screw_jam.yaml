@@ -1,5 +1,7 @@
 # The ball screw seizes while the operator asks for a stiffer spring: the roller cannot move.
-# The firmware keeps control of the link (no fault, no NaN); motor 2's loop stays bounded.
+# The jam shows when the stiffen step asks the roller to move (0.1 s after it seized): the roller
+# servo's reference runs control.jam_error_m ahead of a motor 2 that stands still, and after
+# control.jam_time_s the firmware latches screw_jam and idles the drives (no NaN on the way).
 name: screw_jam
 hal: [sim, can]
 end_s: 1.0
@@ -9,6 +11,6 @@ script:
 faults:
   - {kind: jam, at_s: 0.5}
 expect:
-  faults: []
-  safe: running
-  within_cycles: 0
+  faults: [screw_jam]
+  safe: zero_torque
+  within_cycles: 180          # from the seizure at 0.5 s: 100 cycles to the step, then 67 (measured: 167)

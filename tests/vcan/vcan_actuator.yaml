@@ -79,6 +79,8 @@ control:                    # the firmware's cycle (vsa/config/control_config.h)
   sweep_period_min_s: 0.5
   sweep_period_max_s: 3600.0
   zero_rest_speed_rad_per_s: 0.05   # the zero command: motor 1 and the link at rest, slower than this
+  jam_error_m: 0.001                # screw jam: the roller this far behind its servo's reference with
+  jam_time_s: 0.05                  #   motor 2 still (< 5 % of its speed limit) this long: fault screw_jam
 homing:                     # the ball screw's zero (docs/design.md, Homing)
   required: 1               # 1: the screw encoder is incremental: stiffness refused until homed; 0 absolute
   at_startup: 1             # 1: home once feedback is there, before any command; 0 on request only

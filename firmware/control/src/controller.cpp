@@ -10,6 +10,8 @@ namespace vsa {
 namespace {
 // Homing's back-off is over when motor 2 moves slower than this fraction of the approach speed.
 constexpr double kHomingRestFraction = 0.002;
+// A jam: motor 2 slower than this fraction of its speed limit while the roller lags its reference.
+constexpr double kJamStillFraction = 0.05;
 }  // namespace
 
 ConfigError CheckControlConfig(const ActuatorConfig& c) {
@@ -47,7 +49,9 @@ Controller::Controller(const ActuatorConfig& config, const SpringModel& spring)
       monitor_(config.control.feedback_timeout_s, config.control.drive_ready_timeout_s),
       energy1_(config.motor1.torque_constant_Nm_per_A, config.motor1.winding_resistance_Ohm),
       energy2_(config.motor2.torque_constant_Nm_per_A, config.motor2.winding_resistance_Ohm),
-      homing_(config) {
+      homing_(config),
+      jam_(config.control.jam_error_m, config.control.jam_time_s,
+           kJamStillFraction * config.motor2.speed_limit_rad_per_s) {
   config_ok_ = config_ok_ && motor1_.ok();
   if (!config_ok_) status_.faults |= kFaultConfig;
   status_.homed = config.homing.required == 0;
@@ -204,6 +208,12 @@ MotorCommand Controller::RunLoops(double dt_s) {
   out.enable = true;
   out.motor1_torque_Nm = motor1_.Update(in, dt_s);
   DriveRoller(s.x_r_ref_m, dt_s, &out);
+  if (jam_.Update((roller_.reference_rad() - s.q_m2_rad) / rad_per_m_, s.q_m2_rad, dt_s)) {
+    // The screw does not follow its servo (docs/design.md, Plausibility): drives off.
+    status_.faults |= kFaultScrewJam;
+    Enter(Mode::kIdle);
+    return MotorCommand{};
+  }
   if (!std::isfinite(out.motor1_torque_Nm) || !std::isfinite(out.motor2_torque_Nm)) {
     // Cannot happen with finite feedback and a valid config; never let it reach the drives.
     status_.faults |= kFaultBadFeedback;

@@ -12,6 +12,7 @@ namespace vsa {
 void Controller::Enter(Mode mode) {
   const Mode from = status_.mode;
   status_.mode = mode;
+  jam_.Reset();
   // Leaving homing before it ended (idle, a fault) leaves the screw not homed.
   if (from == Mode::kHome && mode != Mode::kHome && status_.homing_phase != HomingPhase::kFailed) {
     status_.homing_phase = HomingPhase::kNone;

@@ -61,6 +61,7 @@ const char* FaultBitName(std::uint32_t bit) {
     case kFaultBadFeedback: return "bad_feedback";
     case kFaultConfig: return "config";
     case kFaultHoming: return "homing";
+    case kFaultScrewJam: return "screw_jam";
     default: return "unknown";
   }
 }

@@ -45,13 +45,21 @@ class FeedbackSource {
   Feedback fb_;
 };
 
+/// The default config for feedback that never moves: a roller commanded elsewhere would be a jam
+/// (ScrewJamMonitor) after control.jam_time_s; here it is never judged one (its own tests set it).
+inline ActuatorConfig StillFeedbackConfig(ActuatorConfig config = ActuatorConfig{}) {
+  config.control.jam_time_s = 3600.0;
+  return config;
+}
+
 /// A controller over the closed-form model with default config, fed rest feedback.
 class ControllerFixture {
  public:
   static constexpr double kDt_s = 0.001;
 
-  explicit ControllerFixture(const ActuatorConfig& config = ActuatorConfig{})
-      : config_(config), model_(SpringParamsFromConfig(config_)), dut_(config_, model_), source_(config_) {}
+  explicit ControllerFixture(const ActuatorConfig& config = StillFeedbackConfig())
+      : config_(StillFeedbackConfig(config)), model_(SpringParamsFromConfig(config_)), dut_(config_, model_),
+        source_(config_) {}
 
   /// n cycles of fresh feedback; returns the last output.
   MotorCommand Cycle(int n) {

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "control_test_util.h"
+#include "vsa/control/screw_jam_monitor.h"
 
 namespace vsa {
 namespace {
@@ -166,8 +167,48 @@ TEST(ControllerConfigTest, TheDefaultConfigIsAccepted) {
 }
 
 TEST(FaultBitTest, BitsHaveNames) {
-  for (std::uint32_t bit = 1; bit <= kFaultHoming; bit <<= 1) EXPECT_STRNE(FaultBitName(bit), "unknown") << bit;
-  EXPECT_STREQ(FaultBitName(kFaultHoming << 1), "unknown");
+  for (std::uint32_t bit = 1; bit <= kFaultScrewJam; bit <<= 1) EXPECT_STRNE(FaultBitName(bit), "unknown") << bit;
+  EXPECT_STREQ(FaultBitName(kFaultScrewJam << 1), "unknown");
+}
+
+TEST(ControllerJamTest, ARollerThatDoesNotFollowItsServoFaultsScrewJamAndDisables) {
+  // The feedback never moves: the rollers stay at 35 mm while the stiffness asks them elsewhere.
+  const ActuatorConfig config;  // the jam judged (the fixture's config turns it off)
+  const SmallSpringModel model(SpringParamsFromConfig(config));
+  Controller dut(config, model);
+  testing::FeedbackSource source(config);
+  dut.Update(source.Next(), testing::ControllerFixture::kDt_s);
+  ActuatorCommand stiff = testing::ControllerFixture::Position(0.0, 1000.0);
+  stiff.sequence = 1;
+  ASSERT_EQ(dut.Submit(stiff, 1000), CommandReason::kAccepted);
+  int cycles = 0;
+  while (cycles < 1000 && (dut.status().faults & kFaultScrewJam) == 0) {
+    dut.Update(source.Next(), testing::ControllerFixture::kDt_s);
+    ++cycles;
+  }
+  EXPECT_EQ(dut.status().faults, kFaultScrewJam);
+  EXPECT_EQ(dut.status().mode, Mode::kIdle);
+  // The servo's profile needs a few cycles to run 1 mm ahead; then jam_time_s of standing still.
+  EXPECT_LE(cycles, 60 + static_cast<int>(config.control.jam_time_s / testing::ControllerFixture::kDt_s));
+  const MotorCommand out = dut.Update(source.Next(), testing::ControllerFixture::kDt_s);
+  EXPECT_FALSE(out.enable);
+  EXPECT_EQ(out.motor2_torque_Nm, 0.0);
+  EXPECT_STREQ(FaultBitName(kFaultScrewJam), "screw_jam");
+}
+
+TEST(ScrewJamMonitorTest, BehindAndStillIsAJamBehindAndMovingIsNot) {
+  ScrewJamMonitor dut(0.001, 0.05, 10.0);
+  double q = 0.0;
+  for (int i = 0; i < 200; ++i) {  // 2 mm behind, moving at 20 rad/s: catching up
+    q += 0.02;
+    EXPECT_FALSE(dut.Update(0.002, q, 0.001)) << i;
+  }
+  for (int i = 0; i < 200; ++i) EXPECT_FALSE(dut.Update(0.0005, q, 0.001));  // within the band, still
+  int cycles = 0;
+  while (!dut.Update(-0.002, q, 0.001) && cycles < 1000) ++cycles;  // behind the other way, still
+  EXPECT_EQ(cycles, 50);
+  dut.Reset();
+  EXPECT_FALSE(dut.Update(-0.002, q, 0.001));
 }
 
 }  // namespace

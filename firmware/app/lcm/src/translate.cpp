@@ -49,6 +49,7 @@ static_assert(Same(telemetry_t::FAULT_OVERSPEED, kFaultOverspeed));
 static_assert(Same(telemetry_t::FAULT_BAD_FEEDBACK, kFaultBadFeedback));
 static_assert(Same(telemetry_t::FAULT_CONFIG, kFaultConfig));
 static_assert(Same(telemetry_t::FAULT_HOMING, kFaultHoming));
+static_assert(Same(telemetry_t::FAULT_SCREW_JAM, kFaultScrewJam));
 static_assert(Same(telemetry_t::HOMING_NONE, Int(HomingPhase::kNone)));
 static_assert(Same(telemetry_t::HOMING_APPROACH, Int(HomingPhase::kApproach)));
 static_assert(Same(telemetry_t::HOMING_BACKOFF, Int(HomingPhase::kBackoff)));

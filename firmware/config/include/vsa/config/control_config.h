@@ -65,6 +65,8 @@ struct ControlConfig {
   double sweep_period_min_s = 0.5;       ///< stiffness sweep periods accepted
   double sweep_period_max_s = 3600.0;
   double zero_rest_speed_rad_per_s = 0.05;  ///< the zero command: motor 1 and the link slower than this
+  double jam_error_m = 0.001;       ///< screw jam: the roller this far behind its servo's reference,
+  double jam_time_s = 0.05;         ///<   motor 2 still (below 5 % of its speed limit), this long
 
   template <typename V> void Visit(V& v) {
     v.Field("rate_hz", &rate_hz, FieldRule::kPositive);
@@ -102,6 +104,8 @@ struct ControlConfig {
     v.Field("sweep_period_min_s", &sweep_period_min_s, FieldRule::kPositive);
     v.Field("sweep_period_max_s", &sweep_period_max_s, FieldRule::kPositive);
     v.Field("zero_rest_speed_rad_per_s", &zero_rest_speed_rad_per_s, FieldRule::kPositive);
+    v.Field("jam_error_m", &jam_error_m, FieldRule::kPositive);
+    v.Field("jam_time_s", &jam_time_s, FieldRule::kPositive);
   }
 };
 

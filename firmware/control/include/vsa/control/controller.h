@@ -12,6 +12,7 @@
 #include "vsa/control/energy_meter.h"
 #include "vsa/control/feedback_monitor.h"
 #include "vsa/control/homing.h"
+#include "vsa/control/screw_jam_monitor.h"
 #include "vsa/control/link_load_observer.h"
 #include "vsa/control/motor1_loop.h"
 #include "vsa/control/roller_servo.h"
@@ -101,6 +102,7 @@ class Controller {
   EnergyMeter energy2_;
   SetpointShaper equilibrium_;
   HomingApproach homing_;
+  ScrewJamMonitor jam_;
   ControllerStatus status_;
 
   bool have_estimate_ = false;    // a finite feedback has been seen

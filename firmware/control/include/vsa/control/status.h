@@ -21,6 +21,7 @@ enum FaultBit : std::uint32_t {
   kFaultBadFeedback = 1u << 7,      ///< NaN / Inf in feedback
   kFaultConfig = 1u << 8,           ///< the config was refused at construction (not clearable)
   kFaultHoming = 1u << 9,           ///< homing met no end stop within the travel, or ran out of time
+  kFaultScrewJam = 1u << 10,        ///< the roller far behind its servo's reference, motor 2 still
 };
 /// "feedback_timeout", "drive", ... for one bit; "unknown" otherwise.
 const char* FaultBitName(std::uint32_t bit);
