@@ -14,3 +14,4 @@ expect:
   faults: [screw_jam]
   safe: zero_torque
   within_cycles: 180          # from the seizure at 0.5 s: 100 cycles to the step, then 67 (measured: 167)
+  can: {faults: [screw_jam], within_cycles: 95}   # 500 Hz: 50 cycles to the step, then 33 (measured: 83)

@@ -208,7 +208,11 @@ MotorCommand Controller::RunLoops(double dt_s) {
   out.enable = true;
   out.motor1_torque_Nm = motor1_.Update(in, dt_s);
   DriveRoller(s.x_r_ref_m, dt_s, &out);
-  if (jam_.Update((roller_.reference_rad() - s.q_m2_rad) / rad_per_m_, s.q_m2_rad, dt_s)) {
+  // Judged only with the drives in closed loop: a drive not (yet) running does not move either,
+  // and that is the bus fault's (drive_ready_timeout_s) to say.
+  if ((s.health & kHealthDriveNotReady) != 0) {
+    jam_.Reset();
+  } else if (jam_.Update((roller_.reference_rad() - s.q_m2_rad) / rad_per_m_, s.q_m2_rad, dt_s)) {
     // The screw does not follow its servo (docs/design.md, Plausibility): drives off.
     status_.faults |= kFaultScrewJam;
     Enter(Mode::kIdle);
