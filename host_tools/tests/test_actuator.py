@@ -125,6 +125,21 @@ def test_what_leaves_an_actuator_is_always_full_length_with_an_increasing_sequen
     assert all(b.sequence > a.sequence for a, b in zip(sent, sent[1:]))
 
 
+def test_a_queued_answer_to_another_programs_command_with_the_same_sequence_is_not_this_ones():
+    # Another program's command refused (bad_tag) with the sequence this actuator sends next: the
+    # answer was queued before this actuator published, so it is not the answer to its command.
+    fw = FakeFirmware()
+    with Actuator(lc=fw, key=KEY) as a:
+        a.enable()
+        upcoming = a._sequences._last + 1_000_000  # far ahead of the clock: the counter's next
+        a._sequences._last = upcoming - 1
+        ev = T.event_t()
+        ev.kind, ev.link_refusal, ev.command_sequence = T.event_t.KIND_LINK_REFUSAL, T.event_t.LINK_BAD_TAG, upcoming
+        fw.queued.append((lcm_util.EVENTS, ev.encode()))
+        result = a.disable()
+    assert result.sequence == upcoming and not result.refused and result.reason_name == "accepted"
+
+
 @pytest.mark.parametrize("sequence", [-1, 1 << 32, -(1 << 63), (1 << 63) - 1])
 def test_a_sequence_out_of_range_is_refused_naming_the_range(sequence):
     with pytest.raises(CommandError, match=r"command sequence -?\d+ is out of range: allowed 0 \.\. 4294967295"):

@@ -516,6 +516,11 @@ class Actuator:
 
     # ------------------------------------------------------------------ commands
     def _publish(self, mode_value: int, fields: dict, heartbeat: bool = False) -> CommandResult:
+        # What is queued first: an answer to another program's command (sequences are a
+        # millisecond clock, so two programs can use the same one) must not be taken for this one's.
+        for _ in range(DRAIN_MAX):
+            if self.lc.handle_timeout(0) <= 0:
+                break
         msg = command_message(self._sequences.next(), mode_value, key=self.key, **fields)
         self.lc.publish(self.channels[lcm_util.COMMAND], encode_command(msg))
         self.sent += 1
