@@ -51,7 +51,8 @@ Controller::Controller(const ActuatorConfig& config, const SpringModel& spring)
       energy2_(config.motor2.torque_constant_Nm_per_A, config.motor2.winding_resistance_Ohm),
       homing_(config),
       jam_(config.control.jam_error_m, config.control.jam_time_s,
-           kJamStillFraction * config.motor2.speed_limit_rad_per_s) {
+           kJamStillFraction * config.motor2.speed_limit_rad_per_s),
+      backoff_rest_(config.homing.stall_time_s, kHomingRestFraction * config.homing.speed_m_per_s * rad_per_m_) {
   config_ok_ = config_ok_ && motor1_.ok();
   if (!config_ok_) status_.faults |= kFaultConfig;
   status_.homed = config.homing.required == 0;
@@ -253,7 +254,7 @@ void Controller::StartHoming() {
   status_.homed = false;
   status_.homing_phase = HomingPhase::kApproach;
   homing_s_ = 0.0;
-  backoff_rest_s_ = -1.0;
+  backoff_rest_.Reset();
   homing_.Start(status_.q_m2_rad);
 }
 
@@ -286,21 +287,7 @@ MotorCommand Controller::RunHoming(double dt_s) {
   // judged by the angle it moved in that window (the velocity estimate is too noisy for a speed
   // this low): the drives may go idle only once motor 2 has stopped, or the screw coasts on.
   const bool arrived = roller_.reference_rad() == q_m2_target && roller_.reference_speed_rad_per_s() == 0.0;
-  if (!arrived || std::fabs(s.x_r_m - backoff_x_r_m_) >= 2.0e-5) {
-    backoff_rest_s_ = -1.0;
-    return out;
-  }
-  if (backoff_rest_s_ < 0.0) {
-    backoff_rest_s_ = 0.0;
-    backoff_rest_q_m2_ = s.q_m2_rad;
-    return out;
-  }
-  backoff_rest_s_ += dt_s;
-  if (backoff_rest_s_ < config_.homing.stall_time_s) return out;
-  const double mean_speed = std::fabs(s.q_m2_rad - backoff_rest_q_m2_) / backoff_rest_s_;
-  if (mean_speed >= kHomingRestFraction * config_.homing.speed_m_per_s * rad_per_m_) {
-    backoff_rest_s_ = 0.0;  // still moving: a new window from here
-    backoff_rest_q_m2_ = s.q_m2_rad;
+  if (!backoff_rest_.Update(arrived && std::fabs(s.x_r_m - backoff_x_r_m_) < 2.0e-5, s.q_m2_rad, dt_s)) {
     return out;
   }
   EndHoming(true);

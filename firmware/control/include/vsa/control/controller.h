@@ -13,6 +13,7 @@
 #include "vsa/control/feedback_monitor.h"
 #include "vsa/control/homing.h"
 #include "vsa/control/screw_jam_monitor.h"
+#include "vsa/control/still_window.h"
 #include "vsa/control/link_load_observer.h"
 #include "vsa/control/motor1_loop.h"
 #include "vsa/control/roller_servo.h"
@@ -121,8 +122,7 @@ class Controller {
   Mode homing_return_ = Mode::kIdle;  // the mode homing ends in
   double homing_s_ = 0.0;             // time homing has run
   double backoff_x_r_m_ = 0.0;        // where the roller backs off to
-  double backoff_rest_s_ = -1.0;      // how long it has been there (< 0: not there)
-  double backoff_rest_q_m2_ = 0.0;    // motor 2's angle when that window began
+  StillWindow backoff_rest_;          // the roller there, motor 2 at rest: homed
   bool startup_homing_done_ = false;  // homing.at_startup has started its one homing
   double raw_q_m1_rad_ = 0.0, raw_q_l_rad_ = 0.0;  // the last finite feedback, before the zeros
 };
