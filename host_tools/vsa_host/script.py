@@ -35,6 +35,12 @@ class Step:
     label: str = ""
 
 
+def homing_flags(config: dict) -> tuple[bool, bool]:
+    """(homing.required, homing.at_startup) of an actuator config (both false without a homing section)."""
+    homing = config.get("homing") or {}
+    return bool(int(homing.get("required", 0))), bool(int(homing.get("at_startup", 0)))
+
+
 def bring_up(config: dict) -> tuple[list[Step], float]:
     """The bring-up a session goes through before its own script, as the actuator's config asks
     for it (docs/design.md, Bring-up), and the firmware time [s] the session's time 0 is at (a
@@ -48,13 +54,12 @@ def bring_up(config: dict) -> tuple[list[Step], float]:
                           homing): a zero refused above because homing had begun is taken here
     """
     rate_hz = float(config["control"]["rate_hz"])
-    homing = config.get("homing") or {}
-    required, at_startup = int(homing.get("required", 0)), int(homing.get("at_startup", 0))
+    required, at_startup = homing_flags(config)
     steps = [Step(BRING_UP_ZERO_S, "zero", {"clear_faults": True}, "bring-up: zero")]
     if required or at_startup:
         if not at_startup:
             steps.append(Step(2 * BRING_UP_ZERO_S, "home", {}, "bring-up: home"))
-        done_s = steps[-1].t_s + float(homing["timeout_s"])
+        done_s = steps[-1].t_s + float(config["homing"]["timeout_s"])
         steps.append(Step(done_s, "zero", {}, "bring-up: zero after homing"))
     origin_s = round((steps[-1].t_s + BRING_UP_SETTLE_S) * rate_hz) / rate_hz
     return steps, origin_s

@@ -65,6 +65,8 @@ class Session:
         self.bring_up_results: list[CommandResult] = []  # the bring-up's commands, answered
         self.origin_s = 0.0  # the firmware time (the clock's) the session's time 0 is at: the bring-up's end
         self._origin_index: int | None = None  # the first telemetry sample at or after it
+        self._bring_up_steps: list = []  # a scripted session's bring-up, as written
+        self._config_dict: dict | None = None
         self.clock = self.plant.clock(self.config_path)
         self.telemetry_rate_hz = self.plant.telemetry_rate_hz(self.config_path)
 
@@ -153,9 +155,12 @@ class Session:
         return self.options.bring_up and self.options.replay is None
 
     def _config(self) -> dict:
-        import yaml
+        """The actuator config both programs run with, read once (it is written before either starts)."""
+        if self._config_dict is None:
+            import yaml
 
-        return yaml.safe_load(self.config_path.read_text())
+            self._config_dict = yaml.safe_load(self.config_path.read_text())
+        return self._config_dict
 
     def bring_up_plan(self) -> tuple[list, float]:
         """The bring-up's steps (firmware time) and the firmware time this session's time 0 is at,
@@ -171,6 +176,7 @@ class Session:
         o = self.options
         self._script_rate_hz = float(self._config()["control"]["rate_hz"])
         bring_up, self.origin_s = self.bring_up_plan()
+        self._bring_up_steps = bring_up
         steps = bring_up + [dataclasses.replace(s, t_s=s.t_s + self.origin_s) for s in o.script]
         results, self.script_heartbeats = script.write(
             self.replay_path, steps, o.script_end_s + self.origin_s, self._script_rate_hz, o.heartbeat_s,
@@ -211,18 +217,15 @@ class Session:
     # ------------------------------------------------------------------ bring-up
     def _bring_up_scripted(self) -> None:
         """Runs the script's bring-up to the session's time 0 and checks it ended ready."""
-        from . import script
-
-        steps, _ = script.bring_up(self._config())
         self.wait(-self.now_s)
-        last = self._answer(self.bring_up_results[-1], steps[-1])
-        self._check_ready(last)
+        self._check_ready(self._answer(self.bring_up_results[-1], self._bring_up_steps[-1]))
 
     def _bring_up_live(self) -> None:
         """The bring-up, sent as an operator would: zero (clearing what wrong zeros latched), home
         when the config asks and the firmware does not do it by itself, wait for homed, zero."""
-        homing = self._config().get("homing") or {}
-        required, at_startup = int(homing.get("required", 0)), int(homing.get("at_startup", 0))
+        from . import script
+
+        required, at_startup = script.homing_flags(self._config())
         t = self.latest
         since = t.cycle  # what the telemetry says from the cycle after the last command taken
         if t.faults and telemetry.mode_name(t.mode) != "home":
@@ -230,7 +233,7 @@ class Session:
         if required or at_startup:
             if not at_startup:
                 since = max(since, self.command("home").cycle)
-            timeout_s = 10.0 + 3.0 * float(homing["timeout_s"])
+            timeout_s = 10.0 + 3.0 * float(self._config()["homing"]["timeout_s"])
             self.wait_telemetry(lambda t: t.cycle > since and (t.faults or (t.homed and telemetry.mode_name(t.mode) != "home")),
                                 timeout_s, "the end of homing (bring-up)")
         self._check_ready(self.command("zero"))
@@ -239,23 +242,24 @@ class Session:
     def bring_up_summary(self) -> dict:
         """What the bring-up did, from its telemetry: the firmware time it ended at, when the
         screw was homed (None: not homed) and where, the zeros it set ({} without a bring-up)."""
-        msgs = self.link.telemetry_messages if self.link is not None else []
-        if not self.brings_up or not msgs or self.now_s < 0:
+        session = self._telemetry_messages()  # from the bring-up's end
+        if not self.brings_up or not session:
             return {}
-        end = msgs.first_index(lambda m: self.clock.now_s([m]) >= self.origin_s - 1e-9)
-        t = msgs[end if end is not None else -1]
+        t, msgs = session[0], self.link.telemetry_messages
         homed = msgs.first_index(lambda m: m.homed)
         return {"end_s": self.origin_s, "homed_s": self.clock.now_s([msgs[homed]]) if homed is not None else None,
                 "x_r_m": t.x_r_m, "screw_offset_m": t.screw_offset_m, "motor1_zero_rad": t.motor1_zero_rad,
                 "link_zero_rad": t.link_zero_rad}
 
     def _check_ready(self, zero: CommandResult) -> None:
+        from . import script
+
         t = self.latest
-        homing = self._config().get("homing") or {}
+        required, _ = script.homing_flags(self._config())
         if t.faults:
             raise SessionError(f"bring-up: faults latched: {', '.join(telemetry.fault_names(t.faults))} "
                                f"(homing {telemetry.homing_phase_name(t.homing_phase)})")
-        if int(homing.get("required", 0)) and not t.homed:
+        if required and not t.homed:
             raise SessionError(f"bring-up: not homed (homing {telemetry.homing_phase_name(t.homing_phase)})")
         if zero.refused:
             raise SessionError(f"bring-up: the encoder zero was refused: {zero.reason_name}")
