@@ -635,6 +635,7 @@ def _run_once(scn: Scenario, hal: str, out: Path) -> Result:
                 stopped.append(_stall_firmware(s, f))
             s.wait(scn.end_s - s.now_s)
             tel = dict(s.telemetry())
+            clock_origin_s = s.origin_s  # time 0 on the firmware's clock (later than origin_s after missed deadlines)
             if stalls:
                 import numpy as np
 
@@ -653,7 +654,7 @@ def _run_once(scn: Scenario, hal: str, out: Path) -> Result:
         return r
     r = evaluate(scn, hal, tel, rate_hz, watchdog_s, events, origin_cycles)
     if stalls:
-        r.stall = stall_report(scn, tel, state, stopped, config_used, r, origin_s)
+        r.stall = stall_report(scn, tel, state, stopped, config_used, r, clock_origin_s)
     r.wall_s = time.monotonic() - started
     return r
 

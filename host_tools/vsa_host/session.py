@@ -66,6 +66,7 @@ class Session:
         self.origin_s = 0.0  # the firmware time (the clock's) the session's time 0 is at: the bring-up's end
         self._origin_index: int | None = None  # the first telemetry sample at or after it
         self._bring_up_steps: list = []  # a scripted session's bring-up, as written
+        self._script_origin_s = 0.0  # a scripted session's time 0 in the script's cycles (times the period)
         self._config_dict: dict | None = None
         self.clock = self.plant.clock(self.config_path)
         self.telemetry_rate_hz = self.plant.telemetry_rate_hz(self.config_path)
@@ -176,6 +177,7 @@ class Session:
         o = self.options
         self._script_rate_hz = float(self._config()["control"]["rate_hz"])
         bring_up, self.origin_s = self.bring_up_plan()
+        self._script_origin_s = self.origin_s  # where the script's cycles put time 0
         self._bring_up_steps = bring_up
         steps = bring_up + [dataclasses.replace(s, t_s=s.t_s + self.origin_s) for s in o.script]
         results, self.script_heartbeats = script.write(
@@ -216,8 +218,16 @@ class Session:
 
     # ------------------------------------------------------------------ bring-up
     def _bring_up_scripted(self) -> None:
-        """Runs the script's bring-up to the session's time 0 and checks it ended ready."""
-        self.wait(-self.now_s)
+        """Runs the script's bring-up to the session's time 0 and checks it ended ready. The
+        script is keyed to cycles, so time 0 is the clock's time at the origin's cycle: in real
+        time a loop that missed deadlines (a late start, a loaded machine) gets there after the
+        clock's origin_s, and the session's times then count from where its script's do."""
+        origin_cycle = int(round(self._script_origin_s * self._script_rate_hz))
+        budget_s = 10.0 + (2.0 if self.options.clock == "realtime" else 5.0) * self.origin_s
+        self.wait_telemetry(lambda t: t.cycle >= origin_cycle, budget_s, f"the bring-up's end (cycle {origin_cycle})")
+        msgs = self.link.telemetry_messages
+        self._origin_index = msgs.first_index(lambda m: m.cycle >= origin_cycle)
+        self.origin_s = self.clock.now_s([msgs[self._origin_index]])
         self._check_ready(self._answer(self.bring_up_results[-1], self._bring_up_steps[-1]))
 
     def _bring_up_live(self) -> None:
@@ -381,7 +391,7 @@ class Session:
                                "(give SessionOptions.script to run one)")
         until_s = steps[step + 1].t_s if step + 1 < len(steps) else o.script_end_s
         self.wait(until_s - self.now_s, progress=progress)
-        return self._answer(self.script_results[step], dataclasses.replace(steps[step], t_s=steps[step].t_s + self.origin_s))
+        return self._answer(self.script_results[step], dataclasses.replace(steps[step], t_s=steps[step].t_s + self._script_origin_s))
 
     def _answer(self, result: CommandResult, step) -> CommandResult:
         """A script step's answer (step.t_s in firmware time), from its event or the telemetry."""
@@ -451,7 +461,8 @@ class Session:
             return []
         tripped = tel["watchdog_tripped"] > 0
         if self.options.script is not None:
-            tripped &= tel["utime"] * 1e-6 <= self.options.script_end_s + self.origin_s
+            end_cycle = round((self.options.script_end_s + self._script_origin_s) * self._script_rate_hz)
+            tripped &= tel["cycle"] <= end_cycle
         rising = tripped & ~np.concatenate(([False], tripped[:-1]))
         return [float(t) for t in tel["t_s"][rising]]
 

@@ -29,9 +29,8 @@ plant_pid=$!
 rc=0
 "$@" --config "$config" --lockstep --cycles "$cycles" --lockstep-timeout 2 --start-timeout 30 >"$log/firmware" 2>&1 || rc=$?
 cat "$log/firmware"
-if [ "$rc" != 0 ]; then
-  echo "cross_lockstep: FAIL: the firmware exited with $rc; the plant said:"; cat "$log/plant"; exit 1
-fi
-grep -q "stopped after $cycles cycles" "$log/firmware" || { echo "cross_lockstep: FAIL: not $cycles cycles"; exit 1; }
-grep -q "faults 0x0" "$log/firmware" || { echo "cross_lockstep: FAIL: the firmware ended with a fault"; exit 1; }
+fail() { echo "cross_lockstep: FAIL: $1; the plant said:"; cat "$log/plant"; exit 1; }
+[ "$rc" = 0 ] || fail "the firmware exited with $rc"
+grep -q "stopped after $cycles cycles" "$log/firmware" || fail "not $cycles cycles"
+grep -q "faults 0x0" "$log/firmware" || fail "the firmware ended with a fault"
 echo "cross_lockstep: $cycles lockstep cycles of the board's firmware against the host's plant over LCM, no fault"
