@@ -26,6 +26,11 @@ spring:
   table_x_r_points: 161                # table grid over the roller travel
   table_delta_points: 257              # table grid over |delta| at each x_r
   table_delta_range: 2.0               # table reach, in stress-limited deflections
+  # The real spring, not the nominal one the firmware's table is made from (0 = nominal, bit for bit):
+  truth_seed: 0                        # 0 nominal; n >= 1 draws the three below, seeded with n (the plant prints them)
+  truth_eh3_spread: 0.0                # leaves' E h^3 (stiffness) x a factor drawn uniformly in 1 +- this, in [0, 1)
+  truth_leaf_spread: 0.0               # each leaf's E h^3: that factor x 1 +- this (uniform), in [0, 1); T, k x their mean
+  truth_roller_offset_m: 0.0           # rollers stand at x_r + an offset drawn in +- this, in [0, 0.002] m
 mechanism:
   screw_smoothing_rad_per_s: 1.0       # motor-2 speed over which the screw's loss changes side
   roller_stop_stiffness_N_per_m: 1.0e8 # hard stops at spring.x_r_min_m / x_r_max_m

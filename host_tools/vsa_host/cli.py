@@ -35,6 +35,7 @@ SUBCOMMANDS: dict[str, str] = {
     "plot": "plot",
     "experiment": "experiments",
     "scenario": "scenario",
+    "spring": "spring_error",
 }
 
 

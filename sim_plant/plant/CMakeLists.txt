@@ -12,6 +12,7 @@ add_library(vsa_plant
   src/plant_spring_factory.cpp
   src/sensor_model.cpp
   src/small_deflection_spring.cpp
+  src/spring_truth.cpp
   src/tabulated_spring.cpp
   src/torque_drive.cpp)
 add_library(vsa::plant ALIAS vsa_plant)
@@ -36,3 +37,7 @@ target_link_libraries(vsa_plant_config PUBLIC vsa::plant vsa::config_yaml PRIVAT
 if(VSA_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The nominal table's error against the truth (vsa spring error): it needs the firmware's table and
+# its generator (host_tools/table_gen), which every host tree has.
+add_subdirectory(spring_error)

@@ -265,6 +265,10 @@ int Run(const Options& o) {
     std::fprintf(stderr, "vsa_can_drives: cannot build the plant's spring: %s\n", error.c_str());
     return 2;
   }
+  if (sim.config.spring.truth_seed > 0) {  // not the nominal spring the firmware's table assumes: say which
+    const sim::SpringTruthPerturbation truth = sim::DrawSpringTruth(sim.config.spring, actuator.config.spring.n_leaves);
+    std::fprintf(stderr, "vsa_can_drives: %s\n", sim::DescribeSpringTruth(sim.config.spring, truth).c_str());
+  }
   sim::Plant plant(actuator.config, sim.config, *spring);
   sim::FaultSchedule faults;
   if (!o.faults.empty()) {

@@ -51,6 +51,10 @@ int main(int argc, char** argv) {
 
   std::unique_ptr<sim::PlantSpring> spring = sim::MakePlantSpring(actuator.config, sim.config.spring, &error);
   if (!spring) return Fail(args.sim_config_path + ": spring: " + error);
+  if (sim.config.spring.truth_seed > 0) {  // not the nominal spring the firmware's table assumes: say which
+    const sim::SpringTruthPerturbation truth = sim::DrawSpringTruth(sim.config.spring, actuator.config.spring.n_leaves);
+    std::fprintf(stderr, "vsa_sim_plant: %s\n", sim::DescribeSpringTruth(sim.config.spring, truth).c_str());
+  }
   sim::Plant plant(actuator.config, sim.config, *spring);
   const ConfigError environment = plant.SetEnvironment(sim.config.environment);
   if (!environment.ok()) {

@@ -71,6 +71,28 @@ ConfigError CheckPlantSimConfig(const PlantSimConfig& sim, const ActuatorConfig&
   if (sim.spring.table_delta_points < 2 || sim.spring.table_delta_points > 4096) {
     return {"spring.table_delta_points", "must be an integer in [2, 4096]"};
   }
+  // A spread of 1 or more could draw a leaf with no stiffness, or a negative one.
+  if (!(sim.spring.truth_eh3_spread >= 0.0 && sim.spring.truth_eh3_spread < 1.0)) {
+    return {"spring.truth_eh3_spread",
+            "must be in [0, 1): the leaves' E h^3 is nominal times a factor drawn uniformly in 1 +- this"};
+  }
+  if (!(sim.spring.truth_leaf_spread >= 0.0 && sim.spring.truth_leaf_spread < 1.0)) {
+    return {"spring.truth_leaf_spread",
+            "must be in [0, 1): each leaf's E h^3 is the drawn factor times 1 +- this (uniform)"};
+  }
+  if (!(sim.spring.truth_roller_offset_m >= 0.0 && sim.spring.truth_roller_offset_m <= kMaxTruthRollerOffset_m)) {
+    return {"spring.truth_roller_offset_m",
+            "must be in [0, 0.002] m: the rollers' offset from where the screw says is drawn uniformly in +- this"};
+  }
+  // The truth is evaluated at x_r + offset: the roller must stay on the leaf (x_r < L) and off the
+  // clamp at both ends of the travel.
+  if (sim.spring.truth_roller_offset_m > 0.0 &&
+      !(actuator.spring.x_r_max_m + sim.spring.truth_roller_offset_m < actuator.spring.length_m &&
+        actuator.spring.x_r_min_m - sim.spring.truth_roller_offset_m > 0.0)) {
+    return {"spring.truth_roller_offset_m",
+            "must keep the rollers on the leaves: needs spring.x_r_max_m + this < spring.length_m and "
+            "spring.x_r_min_m - this > 0 (actuator config)"};
+  }
   // The roller's stops act on motor 2's inertia reflected through the screw, J / (lead / 2 pi)^2.
   const double screw_m_per_rad = actuator.ball_screw.lead_m_per_rev / (2.0 * std::numbers::pi);
   const double roller_mass_kg = actuator.motor2.inertia_kgm2 / (screw_m_per_rad * screw_m_per_rad);

@@ -8,3 +8,6 @@ vsa_add_gtest(plant_test SOURCES plant_test.cpp LIBS vsa::plant)
 vsa_add_gtest(plant_spring_factory_test SOURCES plant_spring_factory_test.cpp LIBS vsa::plant)
 vsa_add_gtest(plant_config_file_test SOURCES plant_config_file_test.cpp LIBS vsa::plant_config)
 vsa_add_gtest(plant_faults_test SOURCES plant_faults_test.cpp LIBS vsa::plant)
+vsa_add_gtest(spring_truth_test SOURCES spring_truth_test.cpp LIBS vsa::plant_config vsa::elastica)
+vsa_add_gtest(spring_error_test SOURCES spring_error_test.cpp
+              LIBS vsa::spring_error_report vsa::spring_table_builder vsa::spring_table_data vsa::elastica)

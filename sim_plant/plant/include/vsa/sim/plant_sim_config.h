@@ -113,20 +113,38 @@ enum class SpringTruth : int {
   kSmallDeflection = 2,  ///< closed-form Euler-Bernoulli law (tests, or when the elastica is absent)
 };
 
+/// Largest `spring.truth_roller_offset_m`: a roller misplaced by more than this is a mechanism
+/// that was assembled wrong, not a tolerance (one turn of the default 2 mm/rev screw).
+inline constexpr double kMaxTruthRollerOffset_m = 0.002;
+
 /// The plant's spring truth and the resolution of its construction-time table. The default
 /// 161 x 257 grid (1.7 MB) follows its law within 4e-5 in T and 2e-4 in k (tabulated_spring_test)
 /// and is built from the elastica in 55-90 ms (bench/plant_bench.cpp, BM_ElasticaTableBuild).
+/// The truth_* fields make the real spring differ from the nominal one the firmware's table is
+/// made from (vsa/sim/spring_truth.h draws them): truth_seed 0 is the nominal spring, bit for bit.
 struct SpringSimConfig {
   int model = 1;                  ///< a SpringTruth value
   int table_x_r_points = 161;     ///< grid over the whole roller travel
   int table_delta_points = 257;   ///< grid over |delta| in [0, range * stress-limited deflection]
   double table_delta_range = 2.0; ///< table reach as a multiple of the stress-limited deflection
+  int truth_seed = 0;             ///< 0: the nominal spring; n >= 1: the draws below, seeded with n
+  double truth_eh3_spread = 0.0;  ///< E h^3 of the leaves (their stiffness) drawn as nominal times
+                                  ///< a factor uniform in 1 +- this; in [0, 1)
+  double truth_leaf_spread = 0.0; ///< each leaf's E h^3 then drawn around that factor, times 1 +-
+                                  ///< this (uniform, relative); in [0, 1)
+  double truth_roller_offset_m = 0.0;  ///< where the rollers stand relative to where the screw
+                                       ///< says: drawn uniform in +- this; in [0, 2 mm]
 
   template <typename V> void Visit(V& v) {
     v.Field("model", &model, FieldRule::kCount);
     v.Field("table_x_r_points", &table_x_r_points, FieldRule::kCount);
     v.Field("table_delta_points", &table_delta_points, FieldRule::kCount);
     v.Field("table_delta_range", &table_delta_range, FieldRule::kPositive);
+    // Ranges checked in CheckPlantSimConfig, whose message names both ends.
+    v.Field("truth_seed", &truth_seed, FieldRule::kNonNegative);
+    v.Field("truth_eh3_spread", &truth_eh3_spread, FieldRule::kAny);
+    v.Field("truth_leaf_spread", &truth_leaf_spread, FieldRule::kAny);
+    v.Field("truth_roller_offset_m", &truth_roller_offset_m, FieldRule::kAny);
   }
 };
 
