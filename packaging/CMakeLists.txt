@@ -8,6 +8,8 @@
 #   /etc/vsa/odrive_endpoints_emulated_0.6.10.json  the emulated drives' endpoint file (conffile; real drives: the
 #                                                vendor's flat_endpoints.json, named in can_bus.yaml drive_endpoints)
 #   /etc/vsa/actuator.yaml, /etc/vsa/can_bus.yaml   conffiles: config/default_actuator.yaml, can_bus.yaml
+#   (/etc/vsa/spring_table.bin                   not in the package: the table file vsa flash --config ships with
+#                                                its config; the unit runs it when it exists)
 #   /etc/default/vsa-firmware                    conffile: the firmware's options (VSA_FIRMWARE_ARGS), CAN bit rate
 #   /lib/systemd/system/vsa-firmware.service     the unit (systemd/)
 #   /usr/lib/vsa-firmware/vsa-can-setup          the unit's ExecStartPre: the CAN interface up at its bit rate

@@ -12,6 +12,14 @@ find_package(CLI11 CONFIG REQUIRED)
 # HMAC-SHA256 of signed commands (libcrypto; Debian libssl-dev).
 find_package(OpenSSL REQUIRED)
 
+# vsa::spring_table_file: the spring table as a file (written by vsa_table_gen, loaded by
+# vsa_firmware --spring-table), its checksum from libcrypto. Apart from vsa::app so that the host's
+# table generator links the same reader and writer without the application.
+add_library(vsa_spring_table_file src/spring_table_file.cpp)
+add_library(vsa::spring_table_file ALIAS vsa_spring_table_file)
+target_include_directories(vsa_spring_table_file PUBLIC include)
+target_link_libraries(vsa_spring_table_file PUBLIC vsa::spring PRIVATE OpenSSL::Crypto vsa::warnings)
+
 add_library(vsa_app
   src/app_options.cpp
   src/calibration_file.cpp
@@ -55,4 +63,4 @@ endif()
 
 add_executable(vsa_firmware src/main.cpp)
 target_link_libraries(vsa_firmware PRIVATE vsa::app vsa::config_yaml vsa::spring vsa::spring_table_data
-                                           vsa::warnings)
+                                           vsa::spring_table_file vsa::warnings)

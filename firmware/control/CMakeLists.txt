@@ -13,6 +13,7 @@ add_library(vsa_control
   src/homing.cpp
   src/link_load_observer.cpp
   src/motor1_loop.cpp
+  src/plausibility_monitor.cpp
   src/names.cpp
   src/roller_servo.cpp
   src/roller_target.cpp

@@ -279,6 +279,7 @@ def identity_rows(i) -> list[tuple[str, str]]:
         ("version", f"{i.version}   commit {i.git_commit}"),
         ("build", f"{i.build_type}   target {i.target}   HAL {i.hal}"),
         ("spring table hash", i.spring_table_hash),
+        ("spring table", getattr(i, "spring_table_source", "") or "(not said)"),
         ("config sha256", i.config_hash),
         ("CAN config sha256", i.can_config_hash or "(none)"),
         ("calibration", f"{i.calibration_status}" + (f"   sha256 {i.calibration_hash}" if i.calibration_hash else "")),

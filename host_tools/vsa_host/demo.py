@@ -390,6 +390,10 @@ def session_options(args: argparse.Namespace, params: DemoParams, private: bool)
         REALTIME_FEEDBACK_TIMEOUT_S if args.realtime else None)
     if timeout is not None:
         overrides["control.feedback_timeout_s"] = timeout
+    if args.realtime:
+        # Woken late, the loop reads late: a reading may be as old as the feedback may be missing
+        # (the plausibility monitor's reading age).
+        overrides["control.reading_age_max_s"] = timeout
     steps, end_s = script_steps(params)
     # Keyed to cycles (script), with its heartbeats: the config's own command watchdog holds.
     return SessionOptions(clock="realtime" if args.realtime else "lockstep", config=args.config, script=steps,

@@ -8,11 +8,14 @@
 Steps (each printed as it goes):
   1 package    build the board package (host_tools/vsa package --arch ARCH) or take --deb
   2 check      the package's fields, the board's architecture and what is installed there
-  3 copy       the .deb (and --config) to the board over ssh
+  3 copy       the .deb (and --config with its spring table file) to the board over ssh
   4 install    dpkg -i --force-confold (the board's own configs stay), then --config as /etc/vsa/actuator.yaml
+               and the spring table made from it (vsa_table_gen --table-out) as /etc/vsa/spring_table.bin,
+               which the service runs (vsa_firmware --spring-table-if-present): no firmware build per spring
   5 restart    systemctl restart vsa-firmware.service, until it is active (Type=notify: READY=1)
   6 identity   the firmware's identity on [NAME/]VSA_IDENTITY (asked for with an identity request):
                the new package's version, the spring table hash and config hash of the installed config
+               (with --config: the table file shipped, by its sha256)
   7 keep       the .deb is kept on the board (/var/lib/vsa-flash/) as the one to roll back to next time
 A failure in steps 4-6 reinstalls the package kept by the last good flash (and its config), restarts it,
 waits for its identity, and exits 1 naming the failed step and the remedy.
@@ -41,6 +44,8 @@ _log = log.get("flash")
 SERVICE = "vsa-firmware.service"
 PACKAGE = "vsa-firmware"
 ACTUATOR_CONFIG = "/etc/vsa/actuator.yaml"
+# The spring table made from the config; the unit passes --spring-table-if-present with it.
+SPRING_TABLE = "/etc/vsa/spring_table.bin"
 STATE_DIR = "/var/lib/vsa-flash"
 # The firmware's default URL has ttl=0 (nothing leaves its machine); a board talks to the host with ttl=1.
 DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=1"
@@ -169,25 +174,34 @@ def sha256_file(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def table_hash_of(config: Path) -> str:
-    """The spring table hash a firmware accepting this config carries, "0x%016x": the config is
-    loaded and checked by the project's table generator (the same loader as the firmware), whose
-    generated table records SpringParamsHash of the config's spring parameters."""
+TABLE_MAGIC = b"VSASPRNG"
+
+
+def make_table(config: Path, out: Path) -> str:
+    """Writes the spring table file of this config to OUT (`vsa_table_gen --config CONFIG --table-out
+    OUT`: the config loaded and checked by the firmware's own loader, the table by the firmware's
+    builder) and returns the hash it carries, "0x%016x": SpringParamsHash of the config's spring
+    parameters, which the firmware's identity shows (docs/design.md, The spring table as data)."""
     gen = BUILD / "host_tools" / "table_gen" / "vsa_table_gen"
     if not gen.exists():
         raise FlashError("check", f"{gen} is not built", "run host_tools/vsa build")
+    done = subprocess.run([str(gen), "--config", str(config), "--table-out", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    if done.returncode != 0:
+        said = (done.stderr or done.stdout).strip()
+        raise FlashError("check", f"the actuator config {config} is refused: "
+                         f"{said.splitlines()[0] if said else done.returncode}",
+                         "fix the field it names (config/default_actuator.yaml shows them all)")
+    head = out.read_bytes()[:32]
+    if len(head) < 32 or head[:8] != TABLE_MAGIC:
+        raise FlashError("check", f"the table generator wrote no table file to {out}", "rebuild: host_tools/vsa build")
+    return f"0x{int.from_bytes(head[24:32], 'little'):016x}"
+
+
+def table_hash_of(config: Path) -> str:
+    """The spring table hash a firmware accepting this config carries, "0x%016x" (make_table's)."""
     with tempfile.TemporaryDirectory(prefix="vsa-flash-") as tmp:
-        out = Path(tmp) / "table.cpp"
-        done = subprocess.run([str(gen), "--config", str(config), "--out", str(out)],
-                              capture_output=True, text=True, timeout=300)
-        if done.returncode != 0:
-            raise FlashError("check", f"the actuator config {config} is refused: "
-                             f"{(done.stderr or done.stdout).strip().splitlines()[0] if (done.stderr or done.stdout).strip() else done.returncode}",
-                             "fix the field it names (config/default_actuator.yaml shows them all)")
-        m = re.search(r"\.params_hash = (0x[0-9a-fA-F]{16})ULL", out.read_text())
-    if not m:
-        raise FlashError("check", "the table generator's output has no params_hash", "rebuild: host_tools/vsa build")
-    return m.group(1).lower()
+        return make_table(config, Path(tmp) / "spring_table.bin")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -200,6 +214,7 @@ class Expected:
     config_hash: str
     describe: str = ""  # git describe / commit the package was built from (its BUILD file), if known
     commit: str = ""
+    table_sha256: str = ""  # the table file shipped (--config): the identity must name it and its sha256
 
 
 BUILD_FILE = "usr/share/doc/vsa-firmware/BUILD"
@@ -251,6 +266,27 @@ def version_matches(identity_version: str, package_version: str, identity_commit
                                        norm(package_version).startswith(norm(identity_version)))
 
 
+def identity_mismatches(ident, expected: Expected, actuator: str = "") -> list[str]:
+    """What in the identity IDENT differs from EXPECTED (and the actuator's name), one phrase each."""
+    wrong = []
+    if not identity_is(ident, expected):
+        wrong.append(f"version {ident.version!r}, commit {ident.git_commit[:12]} (expected the package's "
+                     f"{expected.version!r}" + (f", built from {expected.describe or expected.commit[:12]}"
+                                                if expected.commit else "") + ")")
+    if expected.spring_table_hash and ident.spring_table_hash.lower() != expected.spring_table_hash:
+        wrong.append(f"spring_table_hash {ident.spring_table_hash} (expected {expected.spring_table_hash})")
+    source = getattr(ident, "spring_table_source", "")
+    if expected.table_sha256 and not (source.startswith(f"file {SPRING_TABLE} ") and
+                                      f"sha256 {expected.table_sha256}" in source):
+        wrong.append(f"spring table {source or '(not said)'} (expected the file {SPRING_TABLE} shipped, "
+                     f"sha256 {expected.table_sha256[:16]}...)")
+    if expected.config_hash and ident.config_hash.lower() != expected.config_hash:
+        wrong.append(f"config_hash {ident.config_hash[:16]}... (expected {expected.config_hash[:16]}...)")
+    if actuator and ident.actuator != actuator:
+        wrong.append(f"actuator {ident.actuator!r} (expected {actuator!r})")
+    return wrong
+
+
 def wait_identity(opts: Options, expected: Expected, timeout_s: float, step: str):
     """Asks for and waits for an identity_t showing `expected`; returns it, or raises naming what differs."""
     try:
@@ -289,17 +325,7 @@ def wait_identity(opts: Options, expected: Expected, timeout_s: float, step: str
             if ident is None:
                 continue
             got["last"] = None
-            wrong = []
-            if not identity_is(ident, expected):
-                wrong.append(f"version {ident.version!r}, commit {ident.git_commit[:12]} (expected the package's "
-                             f"{expected.version!r}" + (f", built from {expected.describe or expected.commit[:12]}"
-                                                        if expected.commit else "") + ")")
-            if expected.spring_table_hash and ident.spring_table_hash.lower() != expected.spring_table_hash:
-                wrong.append(f"spring_table_hash {ident.spring_table_hash} (expected {expected.spring_table_hash})")
-            if expected.config_hash and ident.config_hash.lower() != expected.config_hash:
-                wrong.append(f"config_hash {ident.config_hash[:16]}... (expected {expected.config_hash[:16]}...)")
-            if opts.actuator and ident.actuator != opts.actuator:
-                wrong.append(f"actuator {ident.actuator!r} (expected {opts.actuator!r})")
+            wrong = identity_mismatches(ident, expected, opts.actuator)
             if not wrong:
                 return ident
             mismatch = "; ".join(wrong)
@@ -315,7 +341,8 @@ def wait_identity(opts: Options, expected: Expected, timeout_s: float, step: str
 
 def describe_identity(ident) -> str:
     return (f"actuator {ident.actuator or '(unnamed)'}, version {ident.version}, commit {ident.git_commit[:12]}, "
-            f"{ident.build_type} {ident.target}, hal {ident.hal}, table {ident.spring_table_hash}, "
+            f"{ident.build_type} {ident.target}, hal {ident.hal}, table {ident.spring_table_hash} "
+            f"({getattr(ident, 'spring_table_source', '') or 'source not said'}), "
             f"config {ident.config_hash[:16]}..., health {ident.health}")
 
 
@@ -332,6 +359,7 @@ class Flash:
         self.installed_version = ""
         self.touched = False                # the board's package or config was changed
         self.build_info: dict[str, str] = {}
+        self._tmp: tempfile.TemporaryDirectory | None = None  # the spring table made from --config
 
     def say(self, text: str) -> None:
         print(text, file=self.out, flush=True)
@@ -381,13 +409,19 @@ class Flash:
         if self.build_info.get("git_commit"):
             self.say(f"      {deb.name}: version {version}, built from {self.build_info.get('git_describe', '?')} "
                      f"({self.build_info['git_commit'][:12]})")
-        config_hash = table_hash = ""
+        config_hash = table_hash = table_sha256 = ""
+        table_file = None
         if o.config is not None:
-            self.show(f"{BUILD}/host_tools/table_gen/vsa_table_gen --config {o.config} --out TMP  (the config loads)")
+            self._tmp = tempfile.TemporaryDirectory(prefix="vsa-flash-")
+            table_file = Path(self._tmp.name) / "spring_table.bin"
+            self.show(f"{BUILD}/host_tools/table_gen/vsa_table_gen --config {o.config} --table-out TMP/spring_table.bin"
+                      "  (the config loads; its spring table)")
             if not o.dry_run:
-                table_hash = table_hash_of(o.config)
+                table_hash = make_table(o.config, table_file)
+                table_sha256 = sha256_file(table_file)
                 config_hash = sha256_file(o.config)
-                self.say(f"      config {o.config}: sha256 {config_hash[:16]}..., spring table {table_hash}")
+                self.say(f"      config {o.config}: sha256 {config_hash[:16]}..., spring table {table_hash} "
+                         f"(file sha256 {table_sha256[:16]}...)")
         needed = [] if (o.dry_run and not deb.exists()) else depends_names(deb)
         r = self.remote("check", "dpkg --print-architecture; "
                         f"dpkg-query -W -f '${{Version}} ${{db:Status-Abbrev}}\\n' {PACKAGE} 2>/dev/null || true; "
@@ -430,11 +464,14 @@ class Flash:
             self.board.copy("copy", deb, remote_deb)
         if o.config is not None:
             self.show(f"scp {o.config} {o.board}:{incoming}/actuator.yaml")
+            self.show(f"scp TMP/spring_table.bin {o.board}:{incoming}/spring_table.bin")
             if not o.dry_run:
                 self.board.copy("copy", o.config, f"{incoming}/actuator.yaml")
+                self.board.copy("copy", table_file, f"{incoming}/spring_table.bin")
         # 4-6 on the board; failures roll back
         try:
-            self.install_and_confirm(remote_deb, version, incoming, table_hash, config_hash, o.config is not None)
+            self.install_and_confirm(remote_deb, version, incoming, table_hash, config_hash, o.config is not None,
+                                     table_sha256)
         except FlashError as failure:
             if o.dry_run or not self.touched:
                 raise
@@ -445,6 +482,8 @@ class Flash:
         self.step("keep", f"keep {deb.name} on {o.host} for the next roll-back")
         self.remote("keep", f"cp {remote_deb} {STATE_DIR}/{deb.name} && cp {ACTUATOR_CONFIG} "
                     f"{STATE_DIR}/{version}.actuator.yaml && "
+                    f"{{ if [ -f {SPRING_TABLE} ]; then cp {SPRING_TABLE} {STATE_DIR}/{version}.spring_table.bin; "
+                    f"else rm -f {STATE_DIR}/{version}.spring_table.bin; fi; }} && "
                     f"echo '{version} {STATE_DIR}/{deb.name} {self.build_info.get('git_commit', '')} "
                     f"{self.build_info.get('git_describe', '')}' > {STATE_DIR}/current && "
                     + (f"[ '{self.previous['deb']}' = '{STATE_DIR}/{deb.name}' ] || "
@@ -454,23 +493,28 @@ class Flash:
         self.say(f"flashed {PACKAGE} {version} to {o.host}" + (" (dry run: nothing done)" if o.dry_run else ""))
         return 0
 
-    def install_and_confirm(self, remote_deb, version, incoming, table_hash, config_hash, with_config) -> None:
+    def install_and_confirm(self, remote_deb, version, incoming, table_hash, config_hash, with_config,
+                            table_sha256="") -> None:
         o = self.opts
         self.step("install", f"install {PACKAGE} {version} on {o.host}")
         self.touched = True
-        # The config in use now is saved first: a roll-back puts it back.
+        # The config and spring table in use now are saved first: a roll-back puts them back.
         self.remote("install", f"mkdir -p {STATE_DIR} && if [ -f {ACTUATOR_CONFIG} ]; then "
-                    f"cp {ACTUATOR_CONFIG} {STATE_DIR}/before-flash.actuator.yaml; fi")
+                    f"cp {ACTUATOR_CONFIG} {STATE_DIR}/before-flash.actuator.yaml; fi && "
+                    f"rm -f {STATE_DIR}/before-flash.spring_table.bin && if [ -f {SPRING_TABLE} ]; then "
+                    f"cp {SPRING_TABLE} {STATE_DIR}/before-flash.spring_table.bin; fi")
         try:
             self.remote("install", f"DEBIAN_FRONTEND=noninteractive dpkg -i --force-confold {remote_deb}", timeout=600)
         except FlashError as e:
             e.remedy = e.remedy or "dpkg's message above names the problem (a missing dependency: apt-get install it on the board)"
             raise
         if with_config:
-            self.remote("install", f"install -m 0644 {incoming}/actuator.yaml {ACTUATOR_CONFIG}")
-        self.restart_and_confirm(version, table_hash, config_hash, "restart", "identity")
+            # The table next to its config: the service's --spring-table-if-present runs it.
+            self.remote("install", f"install -m 0644 {incoming}/actuator.yaml {ACTUATOR_CONFIG} && "
+                        f"install -m 0644 {incoming}/spring_table.bin {SPRING_TABLE}")
+        self.restart_and_confirm(version, table_hash, config_hash, "restart", "identity", table_sha256)
 
-    def restart_and_confirm(self, version, table_hash, config_hash, restart_step, identity_step):
+    def restart_and_confirm(self, version, table_hash, config_hash, restart_step, identity_step, table_sha256=""):
         o = self.opts
         version_is_new = restart_step == "restart"  # a roll-back's package is known by its version only
         if restart_step == "restart":
@@ -505,7 +549,7 @@ class Flash:
         try:
             info = self.build_info if version_is_new else (self.previous or {})
             ident = wait_identity(o, Expected(version, table_hash, config_hash, info.get("git_describe", ""),
-                                              info.get("git_commit", "")), remaining, identity_step)
+                                              info.get("git_commit", ""), table_sha256), remaining, identity_step)
         except FlashError as e:
             state = self.board.run(identity_step, f"systemctl is-active {SERVICE}", check=False, timeout=60).stdout.strip()
             if state != "active":
@@ -550,12 +594,19 @@ class Flash:
                 f"the board has no good package to go back to: {SERVICE} is stopped"
             return
         prev = self.previous
-        self.say(f"roll-back: reinstall {prev['version']} ({prev['deb']}) and its config")
+        self.say(f"roll-back: reinstall {prev['version']} ({prev['deb']}) and its config and spring table")
+        # The spring table goes back with the config it was kept with (none kept: none, the compiled-in).
+        prev_table = f"{STATE_DIR}/{prev['version']}.spring_table.bin"
+        before_table = f"{STATE_DIR}/before-flash.spring_table.bin"
         try:
             self.remote("roll-back", f"DEBIAN_FRONTEND=noninteractive dpkg -i --force-confold --force-downgrade "
                         f"{prev['deb']} && if [ -f {prev['config']} ]; then install -m 0644 {prev['config']} "
-                        f"{ACTUATOR_CONFIG}; elif [ -f {STATE_DIR}/before-flash.actuator.yaml ]; then "
-                        f"install -m 0644 {STATE_DIR}/before-flash.actuator.yaml {ACTUATOR_CONFIG}; fi", timeout=600)
+                        f"{ACTUATOR_CONFIG} && if [ -f {prev_table} ]; then install -m 0644 {prev_table} "
+                        f"{SPRING_TABLE}; else rm -f {SPRING_TABLE}; fi; "
+                        f"elif [ -f {STATE_DIR}/before-flash.actuator.yaml ]; then "
+                        f"install -m 0644 {STATE_DIR}/before-flash.actuator.yaml {ACTUATOR_CONFIG} && "
+                        f"if [ -f {before_table} ]; then install -m 0644 {before_table} {SPRING_TABLE}; "
+                        f"else rm -f {SPRING_TABLE}; fi; fi", timeout=600)
             ident = self.restart_and_confirm(prev["version"], "", "", "roll-back", "roll-back")
         except FlashError as e:
             self.say(f"roll-back FAILED too: {e}")
@@ -571,7 +622,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of vsa flash (main's parser and vsa_host.cli's subparser)."""
     p.add_argument("--board", required=True, metavar="[USER@]HOST", help="the board, as ssh reaches it")
     p.add_argument("--arch", default="arm64", choices=ARCHES, help="the board's Debian architecture (default arm64)")
-    p.add_argument("--config", type=Path, metavar="FILE", help="install this actuator config as " + ACTUATOR_CONFIG)
+    p.add_argument("--config", type=Path, metavar="FILE",
+                   help=f"install this actuator config as {ACTUATOR_CONFIG}, its spring table as {SPRING_TABLE}")
     p.add_argument("--deb", type=Path, metavar="FILE", help="this package instead of building one")
     p.add_argument("--actuator", default="", metavar="NAME", help="the actuator's name (its channels' prefix)")
     p.add_argument("--dry-run", action="store_true", help="print the steps and commands, do nothing")

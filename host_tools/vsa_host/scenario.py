@@ -101,7 +101,8 @@ STEP_FIELDS = {"equilibrium_rad": float, "stiffness_Nm_per_rad": float, "torque_
                "clear_faults": bool}
 STEP_KEYS = ("t_s", "mode", "label", *STEP_FIELDS)
 FAULT_BITS = ("feedback_timeout", "drive", "bus", "deflection_limit", "roller_travel", "link_range", "overspeed",
-              "bad_feedback", "config", "homing", "screw_jam")  # telemetry_t.FAULT_*, lowest bit first
+              "bad_feedback", "config", "homing", "screw_jam", "encoder_stuck", "encoder_noise",
+              "torque_residual", "reading_age")  # telemetry_t.FAULT_*, lowest bit first
 MODES = ("idle", "hold", "position", "torque", "sweep")
 
 

@@ -198,6 +198,9 @@ def test_flash_then_roll_back_broken_packages(board, tmp_path):
     line = identity_line(ok.stdout)
     assert f"version " in line and "hal sim" in line and "aarch64-linux-gnu" in line, line
     assert config_sha[:16] in line, f"identity shows another config than {config_sha[:16]}: {line}"
+    # The spring table made from the config went with it, and the service runs that file.
+    table_sha = board.ssh("sha256sum /etc/vsa/spring_table.bin").stdout.split()[0]
+    assert f"file /etc/vsa/spring_table.bin (nominal, from {board.config.name}, sha256 {table_sha})" in line, line
     assert installed_version(board) == version
     assert board.ssh("systemctl is-active vsa-firmware.service").stdout.strip() == "active"
     kept = board.ssh("cat /var/lib/vsa-flash/current").stdout.split()

@@ -36,6 +36,16 @@ if(Python3_Interpreter_FOUND)
   endforeach()
 endif()
 
+# The spring table as data: a config with other leaves runs with its table file (--spring-table)
+# in lockstep against the plant; damaged, short or foreign table files are refused.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME spring_table_file
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/spring_table_file.sh $<TARGET_FILE:vsa_table_gen>
+                   $<TARGET_FILE:vsa_sim_plant> $<TARGET_FILE:vsa_firmware>
+                   ${PROJECT_SOURCE_DIR}/config/default_actuator.yaml ${PROJECT_SOURCE_DIR}/config/sim_plant.yaml 2000)
+  set_tests_properties(spring_table_file PROPERTIES LABELS integration TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
+
 # Cross builds (preset board-aarch64): the board's firmware through the emulator against the host's
 # plant (VSA_HOST_PLANT, a host-built vsa_sim_plant) over udpm in a private network namespace. The
 # lcm_* scenarios above start the build's programs directly, which an aarch64 build cannot do here.

@@ -31,7 +31,7 @@ REQUIRED = {
     "Restart": "on-failure",
     "EnvironmentFile": "-/etc/default/vsa-firmware",
     "ExecStart": "/usr/bin/vsa_firmware --config /etc/vsa/actuator.yaml --calibration /var/lib/vsa/calibration.yaml "
-                 "$VSA_FIRMWARE_ARGS",
+                 "--spring-table-if-present /etc/vsa/spring_table.bin $VSA_FIRMWARE_ARGS",
     "StateDirectory": "vsa",
     "NoNewPrivileges": "yes",
     "ProtectSystem": "strict",

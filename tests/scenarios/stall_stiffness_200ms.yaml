@@ -5,7 +5,7 @@
 name: stall_stiffness_200ms
 hal: [sim]
 end_s: 1.6
-config: {control.feedback_timeout_s: 0.1}   # real time on a shared machine (late wake-ups of 20-30 ms), as vsa demo --realtime
+config: {control.feedback_timeout_s: 0.1, control.reading_age_max_s: 0.1}   # real time on a shared machine (late wake-ups of 20-30 ms), as vsa demo --realtime
 # The first step clears what a real-time start may latch (the plant's first cycles, late wake-ups).
 script:
   - {t_s: 0.15, mode: idle, clear_faults: true, label: clear}

@@ -81,6 +81,17 @@ control:                    # the firmware's cycle (vsa/config/control_config.h)
   zero_rest_speed_rad_per_s: 0.05   # the zero command: motor 1 and the link at rest, slower than this
   jam_error_m: 0.001                # screw jam: the roller this far behind its servo's reference with
   jam_time_s: 0.05                  #   motor 2 still (< 5 % of its speed limit) this long: fault screw_jam
+  reading_age_max_s: 0.003          # plausibility (docs/design.md): fresh readings older than usual by more
+  reading_age_time_s: 0.02          #   than this, this long: fault reading_age
+  encoder_noise_window_s: 0.02      # each encoder's innovation against its drive's velocity, rms over this
+  encoder_noise_max_motor1_rad: 0.001  #   window, above its bound: fault encoder_noise
+  encoder_noise_max_motor2_rad: 0.05
+  encoder_noise_max_link_rad: 0.001
+  torque_residual_Nm: 0.5           # motor 1's equation with its drive's torque and T, off by more than
+  torque_residual_fraction: 0.3     #   this + fraction * |T| for time_s: fault torque_residual, or
+  torque_residual_time_s: 0.01      #   encoder_stuck with motor 1's or the link's reading frozen
+  torque_residual_hz: 50.0          #   (unchanged for encoder_stuck_time_s); the residual's low-pass
+  encoder_stuck_time_s: 0.01
 homing:                     # the ball screw's zero (docs/design.md, Homing)
   required: 1               # 1: the screw encoder is incremental: stiffness refused until homed; 0 absolute
   at_startup: 1             # 1: home once feedback is there, before any command; 0 on request only

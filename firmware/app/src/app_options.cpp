@@ -65,6 +65,20 @@ void Describe(CLI::App& app, AppOptions& o) {
                  "the firmware starts uncalibrated and says why),\n"
                  "written anew after a zero or a homing (the service: /var/lib/vsa/calibration.yaml)")
       ->type_name("FILE");
+  app.add_option("--spring-table", o.spring_table,
+                 "run this spring table file (vsa_table_gen --config ACTUATOR.yaml --table-out FILE)\n"
+                 "instead of the compiled-in table; one that fails a check (format, checksum,\n"
+                 "grid, values, another config's spring section) stops the start")
+      ->type_name("FILE");
+  app.add_option_function<std::string>(
+         "--spring-table-if-present",
+         [&o](const std::string& path) {
+           o.spring_table = path;
+           o.spring_table_if_present = true;
+         },
+         "as --spring-table where FILE exists; where it does not, the compiled-in table\n"
+         "(the service: /etc/vsa/spring_table.bin, which vsa flash --config ships)")
+      ->type_name("FILE");
   app.add_option("--replay", o.replay,
                  "submit the operator commands of an LCM log at the cycles it took them\n"
                  "(VSA_COMMAND + VSA_EVENTS, as `vsa record` or a script writes them);\n"
@@ -116,6 +130,10 @@ AppOptionsParse ParseAppOptions(int argc, const char* const* argv) {
   }
   if (o.config_path.empty()) {
     out.error = "--config ACTUATOR.yaml is required (e.g. config/default_actuator.yaml)";
+    return out;
+  }
+  if (app.count("--spring-table") > 0 && app.count("--spring-table-if-present") > 0) {
+    out.error = "--spring-table and --spring-table-if-present exclude each other (name one table file)";
     return out;
   }
   if (o.cycles != 0 && o.duration_s > 0.0) {

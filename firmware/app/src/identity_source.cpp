@@ -60,6 +60,7 @@ bool MakeIdentityInfo(const IdentitySources& sources, lcm_bridge::IdentityInfo* 
   out->target = build.target;
   out->hal = sources.hal;
   out->spring_table_hash = lcm_bridge::HexHash64(sources.table_hash);
+  out->spring_table_source = sources.table_source;
   if (!Sha256FileHex(sources.config_path, &out->config_hash, error)) return false;
   out->can_config_hash.clear();
   if (!sources.can_config_path.empty() && !Sha256FileHex(sources.can_config_path, &out->can_config_hash, error)) {

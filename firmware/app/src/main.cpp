@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: Apache-2.0
 // vsa_firmware: the composition root. Reads and checks the config (refusing a bad one before
-// anything runs), builds the spring table, the controller, the HAL backend and the LCM helper
-// threads, then runs the fixed-rate loop until a limit or SIGINT/SIGTERM.
+// anything runs), loads or takes the spring table, builds the controller, the HAL backend and the
+// LCM helper threads, then runs the fixed-rate loop until a limit or SIGINT/SIGTERM.
 #include <pthread.h>
 
 #include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -21,6 +22,7 @@
 #include "vsa/app/lcm_links.h"
 #include "vsa/app/realtime.h"
 #include "vsa/app/service_notify.h"
+#include "vsa/app/spring_table_file.h"
 #include "vsa/config_yaml/config_file.h"
 #include "vsa/control/controller.h"
 #include "vsa/lcmtypes/default_url.h"
@@ -72,8 +74,38 @@ int main(int argc, char** argv) {
   const ActuatorConfig& config = loaded.config;
   const ConfigError control = CheckControlConfig(config);
   if (!control.ok()) return Fail(options.config_path + ": " + control.field + ": " + control.message);
-  const SpringTableCheck table = CheckSpringTableMatches(DefaultSpringTableData(), config);
-  if (!table.ok) return Fail(options.config_path + ": " + table.message);
+  // The spring table: a file named by --spring-table, read into storage allocated here, once, and
+  // checked as the compiled-in table is (its parameters against the config's spring section) and
+  // more (format, checksum, grid, values). A named file that fails stops the start: no fallback to
+  // the compiled-in table, which runs only without the option (or with --spring-table-if-present
+  // and no such file: then it is still held to the config, so a config made for another table is
+  // refused as before).
+  const SpringTableData* table_data = &DefaultSpringTableData();
+  app::SpringTableFileLoad table_file;
+  std::string table_source;
+  bool use_table_file = !options.spring_table.empty();
+  if (use_table_file && options.spring_table_if_present) {
+    std::error_code ec;
+    use_table_file = std::filesystem::status(options.spring_table, ec).type() != std::filesystem::file_type::not_found;
+  }
+  if (use_table_file) {
+    table_file = app::LoadSpringTableFile(options.spring_table, config);
+    if (!table_file.table) return Fail(table_file.error);
+    table_data = &table_file.table->data();
+    table_source = "file " + options.spring_table + " (" + app::SpringTableOriginName(table_file.table->origin()) +
+                   ", from " + table_data->source + ", sha256 " + table_file.sha256 + ")";
+  } else {
+    const SpringTableCheck table = CheckSpringTableMatches(
+        DefaultSpringTableData(), config,
+        "rebuild with -DVSA_ACTUATOR_CONFIG=FILE, or run a table file made for this config (vsa_table_gen "
+        "--config ACTUATOR.yaml --table-out FILE; vsa_firmware --spring-table FILE)");
+    if (!table.ok) return Fail(options.config_path + ": " + table.message);
+    table_source = "compiled-in (from " + std::filesystem::path(DefaultSpringTableData().source).filename().string() + ")";
+    if (!options.spring_table.empty()) table_source += ": no " + options.spring_table;
+  }
+  std::fprintf(stderr, "vsa_firmware: spring table %s, hash 0x%016llx, %u x %u nodes\n", table_source.c_str(),
+               static_cast<unsigned long long>(table_data->params_hash), static_cast<unsigned>(table_data->n_w),
+               static_cast<unsigned>(table_data->n_X));
   std::string error;
   const double telemetry_rate_hz =
       options.telemetry_rate_hz > 0.0 ? options.telemetry_rate_hz : config.control.telemetry_rate_hz;
@@ -113,7 +145,8 @@ int main(int argc, char** argv) {
   // --hal name, as a unit's command line gives it).
   const std::string actuator = config.name.c_str();
   lcm_bridge::IdentityInfo identity;
-  if (!app::MakeIdentityInfo({actuator, options.hal, options.config_path, options.can_config, table.table_hash},
+  if (!app::MakeIdentityInfo({actuator, options.hal, options.config_path, options.can_config, table_data->params_hash,
+                              table_source},
                              &identity, &error)) {
     return Fail(error);
   }
@@ -137,7 +170,7 @@ int main(int argc, char** argv) {
                                 : calibration.outcome == app::CalibrationLoad::Outcome::kAbsent ? "none yet: uncalibrated"
                                                                                                 : "refused: " + calibration.error;
 
-  const SpringTable spring(DefaultSpringTableData());
+  const SpringTable spring(*table_data);  // the loaded table goes the compiled-in one's way
   Controller controller(config, spring);
   controller.SetCalibration(kept.values);
   app::CalibrationKeeper keeper(options.calibration, kept, calibration.sha256, config);

@@ -33,6 +33,30 @@ ConfigError CheckControlConfig(const ActuatorConfig& c) {
   return {};
 }
 
+namespace {
+
+PlausibilityLimits PlausibilityLimitsFor(const ActuatorConfig& config) {
+  const ControlConfig& c = config.control;
+  PlausibilityLimits l;
+  l.period_s = 1.0 / c.rate_hz;
+  l.age_max_s = c.reading_age_max_s;
+  l.age_time_s = c.reading_age_time_s;
+  l.noise_window_s = c.encoder_noise_window_s;
+  l.noise_max_rad[0] = c.encoder_noise_max_motor1_rad;
+  l.noise_max_rad[1] = c.encoder_noise_max_motor2_rad;
+  l.noise_max_rad[2] = c.encoder_noise_max_link_rad;
+  l.residual_Nm = c.torque_residual_Nm;
+  l.residual_fraction = c.torque_residual_fraction;
+  l.residual_time_s = c.torque_residual_time_s;
+  l.residual_hz = c.torque_residual_hz;
+  l.stuck_time_s = c.encoder_stuck_time_s;
+  l.motor1_inertia_kgm2 = config.motor1.inertia_kgm2;
+  l.motor1_damping_Nms_per_rad = config.motor1.damping_Nms_per_rad;
+  return l;
+}
+
+}  // namespace
+
 Controller::Controller(const ActuatorConfig& config, const SpringModel& spring)
     : config_(config),
       spring_(spring),
@@ -52,6 +76,7 @@ Controller::Controller(const ActuatorConfig& config, const SpringModel& spring)
       homing_(config),
       jam_(config.control.jam_error_m, config.control.jam_time_s,
            kJamStillFraction * config.motor2.speed_limit_rad_per_s),
+      plausibility_(PlausibilityLimitsFor(config)),
       backoff_rest_(config.homing.stall_time_s, kHomingRestFraction * config.homing.speed_m_per_s * rad_per_m_) {
   config_ok_ = config_ok_ && motor1_.ok();
   if (!config_ok_) status_.faults |= kFaultConfig;
@@ -86,6 +111,7 @@ MotorCommand Controller::Update(const Feedback& feedback, double dt_s) {
     load_observer_.Update(status_.tau_spring_Nm, status_.dq_l_rad_per_s, loop_dt_s);
     status_.tau_ext_Nm = load_observer_.torque_Nm();
     MeterEnergy(period_s);  // the torque was applied for the whole period, however long
+    status_.faults |= PlausibilityFaults(feedback, check.fresh, period_s);
   }
   status_.faults |= check.faults | (have_estimate_ ? LimitFaults() : 0u) | (config_ok_ ? std::uint32_t{0} : std::uint32_t{kFaultConfig});
   if (status_.faults != 0 && status_.mode != Mode::kIdle) Enter(Mode::kIdle);
@@ -155,6 +181,34 @@ void Controller::Estimate(const Feedback& fb) {
   if (soft.valid) s.k_lo_Nm_per_rad = soft.k_Nm_per_rad;
   if (stiff.valid) s.k_hi_Nm_per_rad = stiff.k_Nm_per_rad;
   s.k_hi_Nm_per_rad = std::max(s.k_hi_Nm_per_rad, s.k_lo_Nm_per_rad);
+}
+
+// The sensors doubted (docs/design.md, Plausibility). Motor 1's equation is judged only where the
+// model's T is meant: homed and zeroed (no fault latched), both drives in closed loop, in a mode
+// that runs the loops (homing moves the roller the table is read at).
+std::uint32_t Controller::PlausibilityFaults(const Feedback& fb, bool fresh, double period_s) {
+  ControllerStatus& s = status_;
+  PlausibilityInput in;
+  in.period_s = period_s;
+  in.fresh = fresh;
+  in.utime = fb.utime;
+  const AxisFeedback* axes[3] = {&fb.motor1, &fb.motor2, &fb.link};
+  for (int i = 0; i < 3; ++i) {
+    in.q_rad[i] = axes[i]->position_rad;
+    in.dq_rad_per_s[i] = axes[i]->velocity_rad_per_s;
+  }
+  in.motor1_torque_Nm = fb.motor1_torque_Nm;
+  in.tau_spring_Nm = s.tau_spring_Nm;
+  in.judge_torque = s.homed && s.faults == 0 && s.enabled && (s.health & kHealthDriveNotReady) == 0 &&
+                    s.mode != Mode::kIdle && s.mode != Mode::kHome;
+  const std::uint32_t faults = plausibility_.Update(in);
+  s.reading_age_s = plausibility_.age_excess_s();
+  for (int i = 0; i < 3; ++i) s.encoder_noise_rad[i] = plausibility_.noise_rms_rad(i);
+  s.torque_residual_Nm = plausibility_.residual_Nm();
+  s.suspect_shaft = plausibility_.suspect_shaft();
+  // After a fault the drives are off and the actuator may hit its stops: the first fault names
+  // the cause, what the sensors see after it is its consequence.
+  return s.faults == 0 ? faults : 0u;
 }
 
 std::uint32_t Controller::LimitFaults() const {

@@ -53,6 +53,7 @@ CommandReason Controller::Check(const ActuatorCommand& command, ActuatorCommand*
     status_.faults = config_ok_ ? std::uint32_t{0} : std::uint32_t{kFaultConfig};
     for (std::uint32_t& bits : status_.drive_error) bits = 0;
     monitor_.Restart();
+    plausibility_.Restart();
   }
   if (status_.faults != 0) return CommandReason::kFaulted;
 

@@ -62,6 +62,10 @@ const char* FaultBitName(std::uint32_t bit) {
     case kFaultConfig: return "config";
     case kFaultHoming: return "homing";
     case kFaultScrewJam: return "screw_jam";
+    case kFaultEncoderStuck: return "encoder_stuck";
+    case kFaultEncoderNoise: return "encoder_noise";
+    case kFaultTorqueResidual: return "torque_residual";
+    case kFaultReadingAge: return "reading_age";
     default: return "unknown";
   }
 }

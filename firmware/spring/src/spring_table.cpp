@@ -111,6 +111,45 @@ ConfigError CheckSpringTableData(const SpringTableData& d) {
   if (d.params_hash != SpringParamsHash(p)) {
     return {"spring_table.params_hash", "table hash does not match its own parameters"};
   }
+  // The values, ghosts included: a lookup reads them all, and a NaN would pass every comparison.
+  const std::size_t row = std::size_t{d.n_X} + 2;
+  for (std::size_t i = 0; i < 2 * row * d.n_w; ++i) {
+    if (!std::isfinite(d.ratios[i])) return {"spring_table.values", "table ratios must be finite numbers"};
+  }
+  for (std::size_t j = 0; j < row; ++j) {
+    if (!std::isfinite(d.X_per_delta_max[j])) {
+      return {"spring_table.values", "table x_r^2 / delta_max must be finite numbers"};
+    }
+  }
+  for (std::size_t j = 0; j < std::size_t{d.n_S} + 2; ++j) {
+    if (!std::isfinite(d.arc_ratio[j])) return {"spring_table.values", "table arc ratios must be finite numbers"};
+  }
+  // What the inverse and the deflection limit rely on (SpringInverse): along the travel, at the
+  // stored nodes, k falls with x_r (each w row: 3 n E I r^2 / x_r^3 k_ratio, so k_ratio X^-3/2 per
+  // node) and delta_max = X / (X / delta_max) is positive and grows with x_r.
+  const double X_min = p.x_r_min_m * p.x_r_min_m;
+  const double X_step = (p.x_r_max_m * p.x_r_max_m - X_min) / (static_cast<double>(d.n_X) - 1.0);
+  double delta_max_before = 0.0;
+  for (std::size_t j = 1; j <= d.n_X; ++j) {
+    const double X = X_min + static_cast<double>(j - 1) * X_step;
+    const double delta_max = X / d.X_per_delta_max[j];
+    if (!(delta_max > delta_max_before)) {
+      return {"spring_table.delta_max", "table deflection limit must be positive and grow with x_r"};
+    }
+    delta_max_before = delta_max;
+  }
+  for (std::size_t i = 0; i < d.n_w; ++i) {
+    double k_before = 0.0;
+    for (std::size_t j = 1; j <= d.n_X; ++j) {
+      const double X = X_min + static_cast<double>(j - 1) * X_step;
+      const double k = d.ratios[i * 2 * row + 2 * j + 1] / (X * std::sqrt(X));
+      if (!(k > 0.0) || (j > 1 && !(k < k_before))) {
+        return {"spring_table.stiffness",
+                "table stiffness must be positive and fall monotonically with x_r at every node"};
+      }
+      k_before = k;
+    }
+  }
   return {};
 }
 

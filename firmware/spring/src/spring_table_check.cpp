@@ -52,8 +52,8 @@ const char* FirstDifference(const SpringParams& a, const SpringParams& b) {
 
 }  // namespace
 
-SpringTableCheck CheckSpringTableMatches(const SpringTableData& table,
-                                         const ActuatorConfig& config) {
+SpringTableCheck CheckSpringTableMatches(const SpringTableData& table, const ActuatorConfig& config,
+                                         const char* remedy) {
   SpringTableCheck out;
   const SpringParams wanted = SpringParamsFromConfig(config);
   out.table_hash = table.params_hash;
@@ -76,7 +76,7 @@ SpringTableCheck CheckSpringTableMatches(const SpringTableData& table,
   message.Hex(out.config_hash) << ") differ from the firmware's table (hash ";
   message.Hex(out.table_hash) << ", generated from " << table.source;
   if (out.field != nullptr) message << "; first difference: " << out.field;
-  message << "): rebuild with -DVSA_ACTUATOR_CONFIG=FILE";
+  message << "): " << (remedy != nullptr ? remedy : "rebuild with -DVSA_ACTUATOR_CONFIG=FILE");
   return out;
 }
 

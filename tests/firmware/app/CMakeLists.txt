@@ -8,3 +8,5 @@ vsa_add_gtest(app_lcm_links_test SOURCES lcm_links_test.cpp LIBS vsa::app)
 vsa_add_gtest(app_service_notify_test SOURCES service_notify_test.cpp LIBS vsa::app)
 vsa_add_gtest(app_identity_source_test SOURCES identity_source_test.cpp LIBS vsa::app)
 vsa_add_gtest(app_calibration_file_test SOURCES calibration_file_test.cpp LIBS vsa::app)
+vsa_add_gtest(app_spring_table_file_test SOURCES spring_table_file_test.cpp
+              LIBS vsa::spring_table_file vsa::spring_table_data vsa::spring_table_builder vsa::config_yaml)

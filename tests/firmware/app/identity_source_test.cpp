@@ -54,6 +54,7 @@ TEST(IdentityInfoTest, GathersBuildHashesAndHal) {
   sources.hal = "sim";
   sources.config_path = TempFile("actuator.yaml", "abc");
   sources.table_hash = 0xfeedull;
+  sources.table_source = "compiled-in (from default_actuator.yaml)";
   lcm_bridge::IdentityInfo info;
   std::string error;
   ASSERT_TRUE(MakeIdentityInfo(sources, &info, &error)) << error;
@@ -61,6 +62,7 @@ TEST(IdentityInfoTest, GathersBuildHashesAndHal) {
   EXPECT_EQ(info.hal, "sim");
   EXPECT_EQ(info.version, GetBuildInfo().version);
   EXPECT_EQ(info.spring_table_hash, "0x000000000000feed");
+  EXPECT_EQ(info.spring_table_source, "compiled-in (from default_actuator.yaml)");
   EXPECT_EQ(info.config_hash, "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   EXPECT_EQ(info.can_config_hash, "");
   sources.can_config_path = "/nonexistent/can_bus.yaml";

@@ -45,10 +45,17 @@ class FeedbackSource {
   Feedback fb_;
 };
 
-/// The default config for feedback that never moves: a roller commanded elsewhere would be a jam
-/// (ScrewJamMonitor) after control.jam_time_s; here it is never judged one (its own tests set it).
+/// The default config for feedback that never moves (or moves as a test writes it, not as the
+/// physics would): a roller commanded elsewhere would be a jam (ScrewJamMonitor) after
+/// control.jam_time_s, and readings that do not obey the model would be implausible
+/// (PlausibilityMonitor); here neither is judged (their own tests set them).
 inline ActuatorConfig StillFeedbackConfig(ActuatorConfig config = ActuatorConfig{}) {
   config.control.jam_time_s = 3600.0;
+  config.control.reading_age_time_s = 3600.0;
+  config.control.encoder_noise_max_motor1_rad = 1e6;
+  config.control.encoder_noise_max_motor2_rad = 1e6;
+  config.control.encoder_noise_max_link_rad = 1e6;
+  config.control.torque_residual_time_s = 3600.0;
   return config;
 }
 

@@ -47,6 +47,7 @@ vsa_lcm::identity_t ToLcm(const IdentityInfo& info, const IdentityLive& live, st
   m.target = info.target;
   m.hal = info.hal;
   m.spring_table_hash = info.spring_table_hash;
+  m.spring_table_source = info.spring_table_source;
   m.config_hash = info.config_hash;
   m.can_config_hash = info.can_config_hash;
   m.calibration_hash = info.calibration_hash;

@@ -21,6 +21,13 @@ class Hal {
   /// Leave the drives safe (zero torque / idle).
   virtual void Stop() = 0;
   virtual const char* Name() const = 0;
+  /// Whether Feedback::utime keeps the pace of the loop's clock (the sum of the periods), so
+  /// that a reading's age can be told (docs/design.md, Plausibility). A backend that stamps its
+  /// readings with the wall clock does not when the loop runs in lockstep (simulated time).
+  virtual bool ReadingsKeepLoopPace(bool lockstep) const {
+    (void)lockstep;
+    return true;
+  }
 };
 
 }  // namespace vsa

@@ -22,6 +22,7 @@ IdentityInfo Info() {
   info.target = "aarch64-linux-gnu";
   info.hal = "can";
   info.spring_table_hash = HexHash64(0x0123456789abcdefull);
+  info.spring_table_source = "file /etc/vsa/spring_table.bin (nominal, from knee.yaml, sha256 00)";
   info.config_hash = std::string(64, 'b');
   info.can_config_hash = std::string(64, 'c');
   return info;
@@ -45,6 +46,7 @@ TEST(IdentityTest, EveryFieldComesThrough) {
   EXPECT_EQ(m.target, "aarch64-linux-gnu");
   EXPECT_EQ(m.hal, "can");
   EXPECT_EQ(m.spring_table_hash, "0x0123456789abcdef");
+  EXPECT_EQ(m.spring_table_source, "file /etc/vsa/spring_table.bin (nominal, from knee.yaml, sha256 00)");
   EXPECT_EQ(m.config_hash, std::string(64, 'b'));
   EXPECT_EQ(m.can_config_hash, std::string(64, 'c'));
   EXPECT_EQ(m.uptime_us, 12'345'678);

@@ -24,6 +24,8 @@ struct AppOptions {
   std::string replay;               ///< --replay LOG: operator commands keyed to their cycles
   std::string command_key;          ///< --command-key FILE: only commands signed with it pass
   std::string calibration;          ///< --calibration FILE: the zeros and homed offset kept ("" none)
+  std::string spring_table;         ///< --spring-table FILE: the table file to run ("" compiled-in)
+  bool spring_table_if_present = false;  ///< --spring-table-if-present FILE: the same, only if it exists
   double command_window_s = 2.0;    ///< --command-window S: a signed command's utime vs the wall clock
   bool help = false;                ///< --help
 };

@@ -32,6 +32,7 @@ struct IdentitySources {
   std::string config_path;      ///< --config
   std::string can_config_path;  ///< --can-config ("" without)
   std::uint64_t table_hash = 0; ///< SpringTableCheck::table_hash
+  std::string table_source;     ///< which table runs (identity_t.spring_table_source)
 };
 
 /// Gathers the fixed part of the identity; false with `error` when a file cannot be read.

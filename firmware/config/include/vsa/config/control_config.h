@@ -67,6 +67,18 @@ struct ControlConfig {
   double zero_rest_speed_rad_per_s = 0.05;  ///< the zero command: motor 1 and the link slower than this
   double jam_error_m = 0.001;       ///< screw jam: the roller this far behind its servo's reference,
   double jam_time_s = 0.05;         ///<   motor 2 still (below 5 % of its speed limit), this long
+  // The plausibility residuals (PlausibilityMonitor, docs/design.md Plausibility).
+  double reading_age_max_s = 0.0015;         ///< a fresh reading older than usual by more than this,
+  double reading_age_time_s = 0.02;          ///<   this long: fault reading_age
+  double encoder_noise_window_s = 0.02;      ///< the innovations' mean square over this window
+  double encoder_noise_max_motor1_rad = 0.001;  ///< above: fault encoder_noise (rms, per encoder)
+  double encoder_noise_max_motor2_rad = 0.05;
+  double encoder_noise_max_link_rad = 0.001;
+  double torque_residual_Nm = 0.5;           ///< motor 1's residual beyond this + fraction * |T|,
+  double torque_residual_fraction = 0.3;
+  double torque_residual_time_s = 0.01;      ///<   this long: fault torque_residual (encoder_stuck
+  double torque_residual_hz = 50.0;          ///<   with a frozen reading); its low-pass
+  double encoder_stuck_time_s = 0.01;        ///< a reading unchanged this long counts as frozen
 
   template <typename V> void Visit(V& v) {
     v.Field("rate_hz", &rate_hz, FieldRule::kPositive);
@@ -106,6 +118,17 @@ struct ControlConfig {
     v.Field("zero_rest_speed_rad_per_s", &zero_rest_speed_rad_per_s, FieldRule::kPositive);
     v.Field("jam_error_m", &jam_error_m, FieldRule::kPositive);
     v.Field("jam_time_s", &jam_time_s, FieldRule::kPositive);
+    v.Field("reading_age_max_s", &reading_age_max_s, FieldRule::kPositive);
+    v.Field("reading_age_time_s", &reading_age_time_s, FieldRule::kPositive);
+    v.Field("encoder_noise_window_s", &encoder_noise_window_s, FieldRule::kPositive);
+    v.Field("encoder_noise_max_motor1_rad", &encoder_noise_max_motor1_rad, FieldRule::kPositive);
+    v.Field("encoder_noise_max_motor2_rad", &encoder_noise_max_motor2_rad, FieldRule::kPositive);
+    v.Field("encoder_noise_max_link_rad", &encoder_noise_max_link_rad, FieldRule::kPositive);
+    v.Field("torque_residual_Nm", &torque_residual_Nm, FieldRule::kPositive);
+    v.Field("torque_residual_fraction", &torque_residual_fraction, FieldRule::kNonNegative);
+    v.Field("torque_residual_time_s", &torque_residual_time_s, FieldRule::kPositive);
+    v.Field("torque_residual_hz", &torque_residual_hz, FieldRule::kPositive);
+    v.Field("encoder_stuck_time_s", &encoder_stuck_time_s, FieldRule::kPositive);
   }
 };
 

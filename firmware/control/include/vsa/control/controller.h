@@ -16,6 +16,7 @@
 #include "vsa/control/still_window.h"
 #include "vsa/control/link_load_observer.h"
 #include "vsa/control/motor1_loop.h"
+#include "vsa/control/plausibility_monitor.h"
 #include "vsa/control/roller_servo.h"
 #include "vsa/control/roller_target.h"
 #include "vsa/control/setpoint_shaper.h"
@@ -62,6 +63,9 @@ class Controller {
   /// the homed offset. With homing.required 1 a stored offset means nothing after a power cycle
   /// and is ignored. Returns false (changing nothing) once Update has run.
   bool SetCalibration(const Calibration& calibration);
+  /// Whether Feedback::utime keeps the pace of the periods passed in (Hal::ReadingsKeepLoopPace):
+  /// without it the reading age is not judged (docs/design.md, Plausibility). Default true.
+  void SetReadingClockComparable(bool comparable) { plausibility_.SetReadingClockComparable(comparable); }
 
   const ControllerStatus& status() const { return status_; }
   /// False when the config was refused at construction (status().faults has kFaultConfig).
@@ -71,6 +75,7 @@ class Controller {
  private:
   void Estimate(const Feedback& feedback);
   std::uint32_t LimitFaults() const;
+  std::uint32_t PlausibilityFaults(const Feedback& feedback, bool fresh, double period_s);
   void RunWatchdog(double dt_s);
   void Enter(Mode mode);
   void ShapeSetpoints(double dt_s);
@@ -104,6 +109,7 @@ class Controller {
   SetpointShaper equilibrium_;
   HomingApproach homing_;
   ScrewJamMonitor jam_;
+  PlausibilityMonitor plausibility_;
   ControllerStatus status_;
 
   bool have_estimate_ = false;    // a finite feedback has been seen

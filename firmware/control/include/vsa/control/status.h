@@ -22,6 +22,10 @@ enum FaultBit : std::uint32_t {
   kFaultConfig = 1u << 8,           ///< the config was refused at construction (not clearable)
   kFaultHoming = 1u << 9,           ///< homing met no end stop within the travel, or ran out of time
   kFaultScrewJam = 1u << 10,        ///< the roller far behind its servo's reference, motor 2 still
+  kFaultEncoderStuck = 1u << 11,    ///< motor 1's torque off the model with motor 1's or the link's reading frozen
+  kFaultEncoderNoise = 1u << 12,    ///< an encoder's innovation against its velocity above its bound
+  kFaultTorqueResidual = 1u << 13,  ///< motor 1's reported torque off what its equation with T needs
+  kFaultReadingAge = 1u << 14,      ///< fresh readings older than usual for control.reading_age_time_s
 };
 /// "feedback_timeout", "drive", ... for one bit; "unknown" otherwise.
 const char* FaultBitName(std::uint32_t bit);
@@ -85,6 +89,11 @@ struct ControllerStatus {
   double motor1_zero_rad = 0.0;           ///< encoder zeros (the zero command): subtracted from the
   double link_zero_rad = 0.0;             ///< raw readings before anything else sees them
   std::uint32_t calibrations = 0;         ///< zero commands taken and homings ended (the app keeps each)
+  // The plausibility residuals (PlausibilityMonitor) and the shaft a sensor fault names.
+  double reading_age_s = 0.0;             ///< how much older than usual the reading is
+  double encoder_noise_rad[3] = {0.0, 0.0, 0.0};  ///< rms innovation: motor1, motor2, link
+  double torque_residual_Nm = 0.0;        ///< motor 1's equation's residual (low-passed)
+  std::int32_t suspect_shaft = -1;        ///< encoder_stuck / encoder_noise: 0 motor1, 1 motor2, 2 link
 
   /// Every field once, in declaration order: `v.Field("name", &member)`. One list for every
   /// walker: the LCM telemetry translators (firmware/app/lcm), the tests that check each field
@@ -149,6 +158,10 @@ struct ControllerStatus {
     v.Field("motor1_zero_rad", &motor1_zero_rad);
     v.Field("link_zero_rad", &link_zero_rad);
     v.Field("calibrations", &calibrations);
+    v.Field("reading_age_s", &reading_age_s);
+    v.Field("encoder_noise_rad", &encoder_noise_rad);
+    v.Field("torque_residual_Nm", &torque_residual_Nm);
+    v.Field("suspect_shaft", &suspect_shaft);
   }
 };
 

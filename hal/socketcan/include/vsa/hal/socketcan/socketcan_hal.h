@@ -45,6 +45,8 @@ class SocketCanHal final : public Hal {
   /// Zero torque and idle requests to the motors.
   void Stop() override;
   const char* Name() const override { return "socketcan"; }
+  /// The readings carry the board's monotonic clock (their reception): the loop's pace only in real time.
+  bool ReadingsKeepLoopPace(bool lockstep) const override { return !lockstep; }
 
   /// Disarms the motors at once (Estop frames, ESTOP_REQUESTED on the drives).
   void Estop();

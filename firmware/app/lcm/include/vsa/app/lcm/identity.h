@@ -23,6 +23,7 @@ struct IdentityInfo {
   std::string target;             ///< e.g. "x86_64-linux-gnu"
   std::string hal;                ///< "sim", "can"
   std::string spring_table_hash;  ///< "0x%016llx"
+  std::string spring_table_source;  ///< "compiled-in (from X.yaml)" or "file PATH (nominal, from X.yaml, sha256 ..)"
   std::string config_hash;        ///< sha256 hex of the actuator config file
   std::string can_config_hash;    ///< sha256 hex of the CAN config file, "" without
   std::string calibration_hash;   ///< sha256 hex of the calibration file in use, "" without

@@ -1,0 +1,132 @@
+// SPDX-License-Identifier: Apache-2.0
+#include "vsa/control/plausibility_monitor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "vsa/control/status.h"
+
+namespace vsa {
+
+namespace {
+
+constexpr int kMotor1 = 0;
+constexpr int kLink = 2;
+
+}  // namespace
+
+PlausibilityMonitor::PlausibilityMonitor(const PlausibilityLimits& limits)
+    : limits_(limits),
+      noise_alpha_(1.0 - std::exp(-limits.period_s / limits.noise_window_s)),
+      residual_alpha_(1.0 - std::exp(-2.0 * std::numbers::pi * limits.residual_hz * limits.period_s)),
+      inertia_per_period_(limits.motor1_inertia_kgm2 / limits.period_s) {}
+
+void PlausibilityMonitor::Restart() {
+  age_over_s_ = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    noise_ms_[i] = 0.0;
+    noise_rms_rad_[i] = 0.0;
+  }
+  torque_primed_ = false;
+  residual_Nm_ = 0.0;
+  residual_over_s_ = 0.0;
+  suspect_ = -1;
+}
+
+std::uint32_t PlausibilityMonitor::Update(const PlausibilityInput& in) {
+  clock_s_ += in.period_s;
+  const bool was_fresh = last_fresh_;
+  last_fresh_ = in.fresh;
+  if (!in.fresh) {
+    // Nothing new to judge; a reading that does not come is FeedbackMonitor's to time out.
+    for (double& s : unchanged_s_) s += in.period_s;
+    return 0;
+  }
+  // The first reading only starts the history: a sensor's start-up (a latency line filled with
+  // its first sample) must not set the baseline of the reading age.
+  std::uint32_t faults = have_reading_ && clock_comparable_ ? CheckAge(in) : 0u;
+  const double gap_s = in.utime > last_utime_ ? static_cast<double>(in.utime - last_utime_) * 1e-6 : 0.0;
+  const double max_gap_s = 1.5 * limits_.period_s;
+  const bool consecutive = have_reading_ && was_fresh && in.period_s <= max_gap_s &&
+                           (!clock_comparable_ || gap_s <= max_gap_s);
+  if (have_reading_) {
+    for (int i = 0; i < 3; ++i) unchanged_s_[i] = in.q_rad[i] == last_q_[i] ? unchanged_s_[i] + in.period_s : 0.0;
+  }
+  if (consecutive) faults |= CheckNoise(in);
+  if (!consecutive) torque_primed_ = false;  // the next pair starts the residual's difference again
+  faults |= CheckTorque(in);
+  have_reading_ = true;
+  last_utime_ = in.utime;
+  for (int i = 0; i < 3; ++i) {
+    last_q_[i] = in.q_rad[i];
+    last_dq_[i] = in.dq_rad_per_s[i];
+  }
+  return faults;
+}
+
+std::uint32_t PlausibilityMonitor::CheckAge(const PlausibilityInput& in) {
+  // The offset between the core's clock and the reading's: constant for readings as fresh as they
+  // come (whatever the two clocks' epochs), larger by what a reading is late.
+  const double offset_s = clock_s_ - static_cast<double>(in.utime) * 1e-6;
+  age_baseline_s_ = have_baseline_ ? std::min(offset_s, age_baseline_s_ + kAgeBaselineCreep * in.period_s) : offset_s;
+  have_baseline_ = true;
+  age_excess_s_ = offset_s - age_baseline_s_;
+  age_over_s_ = age_excess_s_ > limits_.age_max_s ? age_over_s_ + in.period_s : 0.0;
+  return age_over_s_ >= limits_.age_time_s ? std::uint32_t{kFaultReadingAge} : 0u;
+}
+
+// Over one nominal period: the readings are consecutive (Update).
+std::uint32_t PlausibilityMonitor::CheckNoise(const PlausibilityInput& in) {
+  const double dt_s = limits_.period_s;
+  const double alpha = noise_alpha_;
+  std::uint32_t faults = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double bound = limits_.noise_max_rad[i];
+    const double e = in.q_rad[i] - last_q_[i] - 0.5 * dt_s * (in.dq_rad_per_s[i] + last_dq_[i]);
+    const double e2 = std::min(e * e, 9.0 * bound * bound);
+    noise_ms_[i] += alpha * (e2 - noise_ms_[i]);
+    noise_rms_rad_[i] = std::sqrt(noise_ms_[i]);
+    if (noise_rms_rad_[i] <= bound) continue;
+    // A position that does not change while its velocity says it moves is a frozen encoder, not
+    // a noisy one: named so once it has been frozen for stuck_time_s.
+    const bool frozen = unchanged_s_[i] > 0.0;
+    if (frozen && unchanged_s_[i] < limits_.stuck_time_s) continue;
+    faults |= frozen ? kFaultEncoderStuck : kFaultEncoderNoise;
+    if (suspect_ < 0) suspect_ = i;
+  }
+  return faults;
+}
+
+std::uint32_t PlausibilityMonitor::CheckTorque(const PlausibilityInput& in) {
+  if (!in.judge_torque) {
+    torque_primed_ = false;
+    residual_Nm_ = 0.0;
+    residual_over_s_ = 0.0;
+    return 0;
+  }
+  const double v = in.dq_rad_per_s[kMotor1];
+  if (torque_primed_) {
+    // Trapezoidal in the torques and the speed, as LinkLoadObserver: a ringing spring balances out.
+    const double r = inertia_per_period_ * (v - last_v1_) +
+                     0.5 * limits_.motor1_damping_Nms_per_rad * (v + last_v1_) -
+                     0.5 * (in.motor1_torque_Nm + last_tau_) - 0.5 * (in.tau_spring_Nm + last_spring_);
+    residual_Nm_ += residual_alpha_ * (r - residual_Nm_);
+  }
+  torque_primed_ = true;
+  last_v1_ = v;
+  last_tau_ = in.motor1_torque_Nm;
+  last_spring_ = in.tau_spring_Nm;
+  const double bound = limits_.residual_Nm + limits_.residual_fraction * std::fabs(in.tau_spring_Nm);
+  residual_over_s_ = std::fabs(residual_Nm_) > bound ? residual_over_s_ + in.period_s : 0.0;
+  if (residual_over_s_ < limits_.residual_time_s) return 0;
+  for (int i : {kLink, kMotor1}) {
+    if (unchanged_s_[i] >= limits_.stuck_time_s) {
+      if (suspect_ < 0) suspect_ = i;
+      return kFaultEncoderStuck;
+    }
+  }
+  return kFaultTorqueResidual;
+}
+
+}  // namespace vsa
