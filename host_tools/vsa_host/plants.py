@@ -229,9 +229,9 @@ class CanDrives:
         if o.wall_angle_rad is None:
             return Path(o.sim_config)
         path = log_dir / "sim_plant.yaml"
-        if not path.exists():
-            wall = {"environment.kind": 2, "environment.wall.angle_rad": float(o.wall_angle_rad)}
-            path.write_text(with_overrides(Path(o.sim_config), wall))
+        # Written each time: a copy left in a log folder by an earlier run may predate the config's keys.
+        wall = {"environment.kind": 2, "environment.wall.angle_rad": float(o.wall_angle_rad)}
+        path.write_text(with_overrides(Path(o.sim_config), wall))
         return path
 
     def argv(self, config_path: Path, log_dir: Path) -> list[str]:

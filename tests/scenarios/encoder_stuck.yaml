@@ -18,4 +18,4 @@ expect:
   may_raise: [deflection_limit]
   safe: zero_torque
   within_cycles: 115          # from the freeze at 0.5 s: 50 cycles to the move, then 52 (measured: 101-102)
-  can: {faults: [encoder_stuck], may_raise: [deflection_limit], within_cycles: 55}   # 500 Hz: 25 + 20 (measured: 45)
+  can: {faults: [encoder_stuck], may_raise: [deflection_limit], within_cycles: 75}   # 500 Hz: 25 + the rise + 25 (torque_residual_time_s 50 ms there)

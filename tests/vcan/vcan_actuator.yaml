@@ -85,11 +85,13 @@ control:                    # the firmware's cycle (vsa/config/control_config.h)
   reading_age_time_s: 0.02          #   than this, this long: fault reading_age
   encoder_noise_window_s: 0.02      # each encoder's innovation against its drive's velocity, rms over this
   encoder_noise_max_motor1_rad: 0.001  #   window, above its bound: fault encoder_noise
-  encoder_noise_max_motor2_rad: 0.05
+  encoder_noise_max_motor2_rad: 0.0  #   0: not judged: motor 2's own dynamics (the screw's end stops, the drive's
+                                    #   position loop) leave tens of mrad a period off the trapezoid
   encoder_noise_max_link_rad: 0.001
   torque_residual_Nm: 0.5           # motor 1's equation with its drive's torque and T, off by more than
   torque_residual_fraction: 0.3     #   this + fraction * |T| for time_s: fault torque_residual, or
-  torque_residual_time_s: 0.01      #   encoder_stuck with motor 1's or the link's reading frozen
+  torque_residual_time_s: 0.05      #   encoder_stuck with motor 1's or the link's reading frozen
+                                    #   (50 ms: this bus reports motor 1's torque at 50 Hz, 20 ms stale)
   torque_residual_hz: 50.0          #   (unchanged for encoder_stuck_time_s); the residual's low-pass
   encoder_stuck_time_s: 0.01
 homing:                     # the ball screw's zero (docs/design.md, Homing)

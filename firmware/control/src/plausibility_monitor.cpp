@@ -83,6 +83,7 @@ std::uint32_t PlausibilityMonitor::CheckNoise(const PlausibilityInput& in) {
   std::uint32_t faults = 0;
   for (int i = 0; i < 3; ++i) {
     const double bound = limits_.noise_max_rad[i];
+    if (bound <= 0.0) continue;  // not judged (control.encoder_noise_max_*_rad 0)
     const double e = in.q_rad[i] - last_q_[i] - 0.5 * dt_s * (in.dq_rad_per_s[i] + last_dq_[i]);
     const double e2 = std::min(e * e, 9.0 * bound * bound);
     noise_ms_[i] += alpha * (e2 - noise_ms_[i]);

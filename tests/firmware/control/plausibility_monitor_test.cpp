@@ -48,6 +48,7 @@ class Motion {
 
 PlausibilityLimits Limits() {
   PlausibilityLimits l;
+  l.noise_max_rad[1] = 0.05;  // motor 2 judged too (the shipped config leaves it out)
   l.motor1_inertia_kgm2 = 0.01;
   l.motor1_damping_Nms_per_rad = 0.05;
   return l;

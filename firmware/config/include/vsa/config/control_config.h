@@ -72,7 +72,7 @@ struct ControlConfig {
   double reading_age_time_s = 0.02;          ///<   this long: fault reading_age
   double encoder_noise_window_s = 0.02;      ///< the innovations' mean square over this window
   double encoder_noise_max_motor1_rad = 0.001;  ///< above: fault encoder_noise (rms, per encoder)
-  double encoder_noise_max_motor2_rad = 0.05;
+  double encoder_noise_max_motor2_rad = 0.0;  ///< 0: not judged (see the YAML)
   double encoder_noise_max_link_rad = 0.001;
   double torque_residual_Nm = 0.5;           ///< motor 1's residual beyond this + fraction * |T|,
   double torque_residual_fraction = 0.3;
@@ -122,7 +122,7 @@ struct ControlConfig {
     v.Field("reading_age_time_s", &reading_age_time_s, FieldRule::kPositive);
     v.Field("encoder_noise_window_s", &encoder_noise_window_s, FieldRule::kPositive);
     v.Field("encoder_noise_max_motor1_rad", &encoder_noise_max_motor1_rad, FieldRule::kPositive);
-    v.Field("encoder_noise_max_motor2_rad", &encoder_noise_max_motor2_rad, FieldRule::kPositive);
+    v.Field("encoder_noise_max_motor2_rad", &encoder_noise_max_motor2_rad, FieldRule::kNonNegative);
     v.Field("encoder_noise_max_link_rad", &encoder_noise_max_link_rad, FieldRule::kPositive);
     v.Field("torque_residual_Nm", &torque_residual_Nm, FieldRule::kPositive);
     v.Field("torque_residual_fraction", &torque_residual_fraction, FieldRule::kNonNegative);

@@ -31,7 +31,7 @@ struct PlausibilityLimits {
   double age_max_s = 0.0015;
   double age_time_s = 0.02;
   double noise_window_s = 0.02;
-  double noise_max_rad[3] = {0.001, 0.05, 0.001};  ///< motor1, motor2, link
+  double noise_max_rad[3] = {0.001, 0.0, 0.001};  ///< motor1, motor2, link; 0: not judged
   double residual_Nm = 0.5;
   double residual_fraction = 0.3;
   double residual_time_s = 0.01;

@@ -45,8 +45,12 @@ class SocketCanHal final : public Hal {
   /// Zero torque and idle requests to the motors.
   void Stop() override;
   const char* Name() const override { return "socketcan"; }
-  /// The readings carry the board's monotonic clock (their reception): the loop's pace only in real time.
-  bool ReadingsKeepLoopPace(bool lockstep) const override { return !lockstep; }
+  /// CAN frames carry no time: a reading's utime is when this side drained it, so its "age" would
+  /// be this side's own read latency, not the drive's. No reading age is told on CAN.
+  bool ReadingsKeepLoopPace(bool lockstep) const override {
+    (void)lockstep;
+    return false;
+  }
 
   /// Disarms the motors at once (Estop frames, ESTOP_REQUESTED on the drives).
   void Estop();
