@@ -339,6 +339,19 @@ class Session:
                 return []
         return msgs.since(self._origin_index)
 
+    def telemetry_samples(self) -> list:
+        """The session's telemetry_t samples from the bring-up's end, in order (decoded as read)."""
+        return self._telemetry_messages()
+
+    def sample_time_s(self, sample) -> float:
+        """A telemetry sample's time on the session's clock (0 at the bring-up's end)."""
+        return self.clock.now_s([sample]) - self.origin_s
+
+    @property
+    def actuator_config(self) -> dict:
+        """The actuator config (a dict) both programs run with, overrides included."""
+        return self._config()
+
     @property
     def now_s(self) -> float:
         """The session's clock at the latest telemetry [s] (the time base's: firmware time, or

@@ -132,6 +132,7 @@ bool ControlLoop::LimitReached(double elapsed_s) const {
 }
 
 std::uint64_t ControlLoop::Run(const std::atomic<bool>& stop) {
+  controller_.SetReadingClockComparable(hal_.ReadingsKeepLoopPace());
   if (options_.lockstep) {
     RunLockstep(stop);
   } else {
@@ -143,7 +144,6 @@ std::uint64_t ControlLoop::Run(const std::atomic<bool>& stop) {
 void ControlLoop::RunLockstep(const std::atomic<bool>& stop) {
   // Simulated time: the firmware cannot tell it from a real clock except by its pace.
   const double period_us = options_.period_s * 1e6;
-  controller_.SetReadingClockComparable(hal_.ReadingsKeepLoopPace(true));
   while (!stop.load(std::memory_order_relaxed) &&
          !LimitReached(static_cast<double>(cycles_) * options_.period_s)) {
     RunCycle(options_.period_s, static_cast<std::uint64_t>(std::llround(static_cast<double>(cycles_) * period_us)));
@@ -151,7 +151,6 @@ void ControlLoop::RunLockstep(const std::atomic<bool>& stop) {
 }
 
 void ControlLoop::RunRealtime(const std::atomic<bool>& stop) {
-  controller_.SetReadingClockComparable(hal_.ReadingsKeepLoopPace(false));
   const auto period_ns = static_cast<std::int64_t>(std::llround(options_.period_s * 1e9));
   const std::int64_t start_ns = MonotonicNs();
   std::int64_t deadline_ns = start_ns;

@@ -22,12 +22,10 @@ class Hal {
   virtual void Stop() = 0;
   virtual const char* Name() const = 0;
   /// Whether Feedback::utime keeps the pace of the loop's clock (the sum of the periods), so
-  /// that a reading's age can be told (docs/design.md, Plausibility). A backend that stamps its
-  /// readings with the wall clock does not when the loop runs in lockstep (simulated time).
-  virtual bool ReadingsKeepLoopPace(bool lockstep) const {
-    (void)lockstep;
-    return true;
-  }
+  /// that a reading's age can be told (docs/design.md, Plausibility). The plant's readings carry
+  /// its time, which the loop's follows in real time and in lockstep; a backend whose readings
+  /// carry no time of their own (CAN: utime is when this side drained the frame) says false.
+  virtual bool ReadingsKeepLoopPace() const { return true; }
 };
 
 }  // namespace vsa

@@ -47,10 +47,7 @@ class SocketCanHal final : public Hal {
   const char* Name() const override { return "socketcan"; }
   /// CAN frames carry no time: a reading's utime is when this side drained it, so its "age" would
   /// be this side's own read latency, not the drive's. No reading age is told on CAN.
-  bool ReadingsKeepLoopPace(bool lockstep) const override {
-    (void)lockstep;
-    return false;
-  }
+  bool ReadingsKeepLoopPace() const override { return false; }
 
   /// Disarms the motors at once (Estop frames, ESTOP_REQUESTED on the drives).
   void Estop();
