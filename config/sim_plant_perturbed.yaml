@@ -33,6 +33,9 @@ spring:
   truth_eh3_spread: 0.2                # leaves' E h^3 (stiffness) x a factor drawn uniformly in 1 +- this, in [0, 1)
   truth_leaf_spread: 0.05              # each leaf's E h^3: that factor x 1 +- this (uniform), in [0, 1); T, k x their mean
   truth_roller_offset_m: 0.0005        # rollers stand at x_r + an offset drawn in +- this, in [0, 0.002] m
+  # A leaf breaking mid-session (the firmware's stiffness_mismatch; tests/scenarios/leaf_break.yaml):
+  leaf_break_s: 0.0                    # plant time after start when leaves break; 0 = never (bit for bit the unbroken spring)
+  leaf_break_count: 1                  # how many then carry nothing: T, k and F_ax x (n - this) / n; in [1, n_leaves]
 mechanism:
   screw_smoothing_rad_per_s: 1.0       # motor-2 speed over which the screw's loss changes side
   roller_stop_stiffness_N_per_m: 1.0e8 # hard stops at spring.x_r_min_m / x_r_max_m

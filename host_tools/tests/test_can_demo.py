@@ -131,9 +131,11 @@ def test_the_vm_command_shares_the_output_folder_and_runs_this_module(tmp_path):
 # What the vcan tier's actuator may change: the cycle's rate and the timeouts (tests/vcan/vcan_actuator.yaml).
 # The rate and what follows from it (motor 1's loop delay is one period: 2 ms at the tier's 500 Hz;
 # the reading age's bound is 1.5 periods), and the timeouts (the torque residual's spans 2.5 of this
-# bus's torque reports).
+# bus's torque reports); and the stiffness check not armed on the nominal table (this tier's plant
+# runs the closed-form spring, not the elastica the table is made from: its spring is not the table's).
 VCAN_CONTROL_CHANGES = {"rate_hz", "telemetry_rate_hz", "motor1_feedback_latency_s", "command_watchdog_s",
-                        "feedback_timeout_s", "drive_ready_timeout_s", "reading_age_max_s", "torque_residual_time_s"}
+                        "feedback_timeout_s", "drive_ready_timeout_s", "reading_age_max_s", "torque_residual_time_s",
+                        "stiffness_check_nominal_table"}
 
 
 def test_the_vcan_actuator_is_the_default_one_but_for_rate_and_timeouts():

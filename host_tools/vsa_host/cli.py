@@ -36,6 +36,7 @@ SUBCOMMANDS: dict[str, str] = {
     "experiment": "experiments",
     "scenario": "scenario",
     "spring": "spring_error",
+    "margins": "margins",
 }
 
 

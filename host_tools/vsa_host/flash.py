@@ -28,6 +28,7 @@ import hashlib
 import os
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -75,6 +76,7 @@ class Options:
     deb: Path | None = None
     actuator: str = ""
     dry_run: bool = False
+    spring_table: Path | None = None  # with config: ship this table file (vsa calibrate spring's) instead
     lcm_url: str = DEFAULT_URL
     timeout_s: float = 60.0
     ssh_options: list[str] = field(default_factory=list)
@@ -196,6 +198,17 @@ def make_table(config: Path, out: Path) -> str:
     if len(head) < 32 or head[:8] != TABLE_MAGIC:
         raise FlashError("check", f"the table generator wrote no table file to {out}", "rebuild: host_tools/vsa build")
     return f"0x{int.from_bytes(head[24:32], 'little'):016x}"
+
+
+def check_table(config: Path, table: Path) -> None:
+    """FlashError unless TABLE loads against CONFIG as the firmware loads it (`vsa_table_gen --check`)."""
+    gen = BUILD / "host_tools" / "table_gen" / "vsa_table_gen"
+    if not gen.exists():
+        raise FlashError("check", f"{gen} is not built", "host_tools/vsa build")
+    done = subprocess.run([str(gen), "--config", str(config), "--check", str(table)], capture_output=True, text=True)
+    if done.returncode != 0:
+        raise FlashError("check", done.stderr.strip().removeprefix("vsa_table_gen: error: "),
+                         "ship the table made for this config: vsa calibrate spring --config CONFIG")
 
 
 def table_hash_of(config: Path) -> str:
@@ -418,6 +431,10 @@ class Flash:
                       "  (the config loads; its spring table)")
             if not o.dry_run:
                 table_hash = make_table(o.config, table_file)
+                if o.spring_table is not None:  # an identified table, held to the config as the firmware holds it
+                    check_table(o.config, o.spring_table)
+                    shutil.copyfile(o.spring_table, table_file)
+                    self.say(f"      spring table {o.spring_table}: loads against {o.config.name}, shipped instead")
                 table_sha256 = sha256_file(table_file)
                 config_hash = sha256_file(o.config)
                 self.say(f"      config {o.config}: sha256 {config_hash[:16]}..., spring table {table_hash} "
@@ -624,6 +641,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--arch", default="arm64", choices=ARCHES, help="the board's Debian architecture (default arm64)")
     p.add_argument("--config", type=Path, metavar="FILE",
                    help=f"install this actuator config as {ACTUATOR_CONFIG}, its spring table as {SPRING_TABLE}")
+    p.add_argument("--spring-table", type=Path, metavar="FILE",
+                   help=f"with --config: ship this table file as {SPRING_TABLE} instead of the config's nominal "
+                        "one (the identified table of vsa calibrate spring; checked against the config first)")
     p.add_argument("--deb", type=Path, metavar="FILE", help="this package instead of building one")
     p.add_argument("--actuator", default="", metavar="NAME", help="the actuator's name (its channels' prefix)")
     p.add_argument("--dry-run", action="store_true", help="print the steps and commands, do nothing")
@@ -646,10 +666,15 @@ def options_from(a: argparse.Namespace, p: argparse.ArgumentParser) -> Options:
         p.error(f"--lcm-url {a.lcm_url!r}: a udpm:// URL with ttl=0 or ttl=1 (the board's link only)")
     if a.config is not None and not a.config.is_file():
         p.error(f"--config {a.config}: no such file")
+    if a.spring_table is not None and a.config is None:
+        p.error("--spring-table: needs --config (the table is held to the config it ships with)")
+    if a.spring_table is not None and not a.spring_table.is_file():
+        p.error(f"--spring-table {a.spring_table}: no such file")
     if not re.match(r"^([A-Za-z0-9._-]+@)?[A-Za-z0-9.:_-]+$", a.board):
         p.error(f"--board {a.board!r}: [USER@]HOST")
     return Options(board=a.board, arch=a.arch, config=a.config, deb=a.deb, actuator=a.actuator,
-                   dry_run=a.dry_run, lcm_url=a.lcm_url, timeout_s=a.timeout, ssh_options=a.ssh_option)
+                   dry_run=a.dry_run, lcm_url=a.lcm_url, timeout_s=a.timeout, ssh_options=a.ssh_option,
+                   spring_table=a.spring_table)
 
 
 def run(opts: Options) -> int:

@@ -83,6 +83,7 @@ FAULT_KINDS: dict[str, tuple[dict[str, str], tuple[str, ...]]] = {
     "axis_error": ({"bits": "whole number > 0 (ODrive axis error bits)"}, HALS),
     "refuse_closed_loop": ({"bits": "whole number > 0 (ODrive axis error bits)"}, HALS),
     "bus_off": ({}, ("can",)),
+    "leaf_break": ({"leaves": "whole number >= 1 (leaves that break: carry nothing from at_s on)"}, HALS),
     # The operator's, in the script: no plant front end involved.
     "operator_silent": ({}, HALS),
     "command_flood": ({"per_cycle": "whole number >= 1 (commands a cycle)"}, HALS),
@@ -102,7 +103,7 @@ STEP_FIELDS = {"equilibrium_rad": float, "stiffness_Nm_per_rad": float, "torque_
 STEP_KEYS = ("t_s", "mode", "label", *STEP_FIELDS)
 FAULT_BITS = ("feedback_timeout", "drive", "bus", "deflection_limit", "roller_travel", "link_range", "overspeed",
               "bad_feedback", "config", "homing", "screw_jam", "encoder_stuck", "encoder_noise",
-              "torque_residual", "reading_age")  # telemetry_t.FAULT_*, lowest bit first
+              "torque_residual", "reading_age", "stiffness_mismatch")  # telemetry_t.FAULT_*, lowest bit first
 MODES = ("idle", "hold", "position", "torque", "sweep")
 
 
@@ -407,7 +408,8 @@ def schedule_text(scn: Scenario, rate_hz: float, offset_cycles: int = 0) -> str:
         value = {"drop": f.params.get("percent"), "corrupt": f.params.get("percent"),
                  "delay": round(f.params.get("delay_ms", 0) * 1e-3 * rate_hz),
                  "noisy_encoder": f.params.get("std_rad"), "impact": f.params.get("torque_Nm"),
-                 "axis_error": f.params.get("bits"), "refuse_closed_loop": f.params.get("bits")}.get(f.kind) or 0
+                 "axis_error": f.params.get("bits"), "refuse_closed_loop": f.params.get("bits"),
+                 "leaf_break": f.params.get("leaves")}.get(f.kind) or 0
         until = cycle_of(f.until_s, rate_hz) + offset_cycles if f.until_s is not None else 0
         lines.append(f"{f.kind} {cycle_of(f.at_s, rate_hz) + offset_cycles} {until} {f.target} {value!r}")
     return "\n".join(lines) + "\n"

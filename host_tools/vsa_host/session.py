@@ -100,7 +100,22 @@ class Session:
         out = dict(o.config_overrides)
         if o.clock == "lockstep" and o.lockstep_watchdog_s is not None:
             out.setdefault("control.command_watchdog_s", o.lockstep_watchdog_s)
+        if self._plant_spring_is_nominal():
+            # The simulated plant's spring is the one the nominal table is made from, so the online
+            # stiffness check may trust that table (docs/design.md, Plausibility); a real one, or a
+            # drawn truth (spring.truth_seed), is checked only once identified.
+            out.setdefault("control.stiffness_check_nominal_table", 1)
         return out
+
+    def _plant_spring_is_nominal(self) -> bool:
+        """The plant is vsa_sim_plant with its nominal spring (spring.truth_seed 0): the spring of
+        the actuator config's section, the one a nominal table is made from."""
+        if not isinstance(self.plant, LcmPlant) or self.options.replay is not None:
+            return False
+        import yaml
+
+        sim = yaml.safe_load(Path(self.options.sim_config).read_text()) or {}
+        return int((sim.get("spring") or {}).get("truth_seed", 0)) == 0
 
     @property
     def config_path(self) -> Path:

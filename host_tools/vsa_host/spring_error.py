@@ -1,14 +1,16 @@
 # SPDX-License-Identifier: Apache-2.0
 """vsa spring: the spring as the plant has it, against the firmware's nominal table.
 
-    vsa spring error [--config A.yaml] [--sim-config S.yaml] [--json] [--x-r-points N] [--delta-points N]
+    vsa spring error [--config A.yaml] [--sim-config S.yaml] [--table FILE] [--json] [--x-r-points N] [--delta-points N]
 
 error: the firmware's spring table (made from the actuator config's spring section) against the
 plant's spring truth (the sim config's spring.truth_*: a real spring is not nominal), sampled over
 the envelope: x_r over the travel, delta over +- the table's stress-limited delta_max(x_r). Prints
 the max and RMS relative error of T and of k, table / truth - 1, and where the max is (T where
 |T| exceeds 0.1 % of the largest torque: at delta = 0 both are 0). The numbers come from
-vsa_spring_error (sim_plant/plant/spring_error), which this runs.
+vsa_spring_error (sim_plant/plant/spring_error), which this runs. --table FILE measures a table
+file instead (an identified one from vsa calibrate spring; loaded with the firmware's checks
+against --config), with vsa_table_error (host_tools/table_gen).
 """
 from __future__ import annotations
 
@@ -24,6 +26,7 @@ _log = log.get("spring")
 
 SIM_CONFIG = ROOT / "config" / "sim_plant.yaml"
 PROGRAM = "sim_plant/plant/spring_error/vsa_spring_error"
+TABLE_PROGRAM = "host_tools/table_gen/vsa_table_error"
 
 
 def add_arguments(ap: argparse.ArgumentParser) -> None:
@@ -35,6 +38,9 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ep.add_argument("--sim-config", type=Path, default=SIM_CONFIG, metavar="S.yaml",
                     help="plant sim config: the truth, spring.truth_* (default config/sim_plant.yaml, the nominal "
                          "truth; config/sim_plant_perturbed.yaml: a drawn one)")
+    ep.add_argument("--table", type=Path, default=None, metavar="FILE",
+                    help="a spring table file to measure instead of the nominal table (e.g. the identified table "
+                         "of vsa calibrate spring), loaded as the firmware loads it against --config")
     ep.add_argument("--json", action="store_true", help="one JSON object instead of the text")
     ep.add_argument("--x-r-points", type=int, default=81, metavar="N", help="x_r samples over the travel")
     ep.add_argument("--delta-points", type=int, default=201, metavar="N",
@@ -43,7 +49,10 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace, ap: argparse.ArgumentParser, argv: list[str]) -> int:
     """vsa spring error on parsed ARGS: the program's output as it is, its refusals as errors (exit 2)."""
-    for option, path in (("--config", args.config), ("--sim-config", args.sim_config)):
+    paths = [("--config", args.config), ("--sim-config", args.sim_config)]
+    if args.table is not None:
+        paths.append(("--table", args.table))
+    for option, path in paths:
         if not path.is_file():
             _log.error(f"{option} {path}: no such file")
             return 2
@@ -52,17 +61,19 @@ def run(args: argparse.Namespace, ap: argparse.ArgumentParser, argv: list[str]) 
             _log.error(f"{option} {n}: must be at least 2")
             return 2
     try:
-        program = binary(PROGRAM)
+        program = binary(PROGRAM if args.table is None else TABLE_PROGRAM)
     except FileNotFoundError as e:
         _log.error(e)
         return 2
     cmd = [str(program), "--config", str(args.config), "--sim-config", str(args.sim_config),
            "--x-r-points", str(args.x_r_points), "--delta-points", str(args.delta_points)]
+    if args.table is not None:
+        cmd += ["--table", str(args.table)]
     if args.json:
         cmd.append("--json")
     done = subprocess.run(cmd, capture_output=True, text=True)
     sys.stdout.write(done.stdout)
-    message = done.stderr.strip().removeprefix("vsa_spring_error: error: ")
+    message = done.stderr.strip().removeprefix("vsa_spring_error: error: ").removeprefix("vsa_table_error: error: ")
     if message:
         _log.error(message)
     return done.returncode

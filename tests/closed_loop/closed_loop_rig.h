@@ -29,13 +29,16 @@ namespace vsa::testing {
 
 /// The product's actuator with its screw taken as homed: the shipped config homes at start-up
 /// (homing.required, at_startup), and a rig starts where a homed actuator is (the plant's absolute
-/// screw encoder, NoisySimConfig). Homing itself: homing_test.cpp, with the flags back on.
+/// screw encoder, NoisySimConfig); the stiffness check armed on the nominal table. Homing itself: homing_test.cpp, with the flags back on.
 inline ActuatorConfig DefaultActuator() {
   const ConfigLoad load = LoadActuatorConfig(std::string(VSA_SOURCE_DIR) + "/config/default_actuator.yaml");
   EXPECT_TRUE(load.ok) << load.error;
   ActuatorConfig config = load.config;
   config.homing.required = 0;
   config.homing.at_startup = 0;
+  // The rig's plant runs the nominal spring, the table's own: the stiffness check trusts it (as the
+  // sessions on the simulated plant do; docs/design.md, Plausibility).
+  config.control.stiffness_check_nominal_table = 1;
   return config;
 }
 

@@ -43,6 +43,10 @@ CellResult RunCell(const Cell& cell, bool expect_clean = true) {
   actuator.control.motor1_feedback_latency_s = cell.design_latency_s;
   // The plant's sensors start by repeating their first sample for the latency: no timeout for that.
   actuator.control.feedback_timeout_s = 0.01;
+  // A design that rings at motor 1's torque limit from the start (the unaware one): its sampled
+  // equation no longer holds the spring's torque (bang-bang torques within a period), so the
+  // stiffness ratio drifts and stiffness_mismatch would latch before the step this test is about.
+  if (!expect_clean) actuator.control.stiffness_check_nominal_table = 0;
   sim::PlantSimConfig sim = testing::NoisySimConfig();
   sim.sensors.feedback_latency_s = cell.plant_latency_s;
   testing::ClosedLoopRig rig(actuator, sim);

@@ -94,6 +94,12 @@ control:                    # the firmware's cycle (vsa/config/control_config.h)
                                     #   (50 ms: this bus reports motor 1's torque at 50 Hz, 20 ms stale)
   torque_residual_hz: 50.0          #   (unchanged for encoder_stuck_time_s); the residual's low-pass
   encoder_stuck_time_s: 0.01
+  stiffness_min_torque_Nm: 2.0      # the spring's torque from motor 1's equation over the table's T, judged
+  stiffness_ratio_tau_s: 0.05       #   where |T| >= this, low-passed: the online stiffness (ratio x k);
+  stiffness_margin: 0.06            #   |ratio - 1| beyond this for time_s: fault stiffness_mismatch (a broken
+  stiffness_time_s: 0.05            #   leaf: 1 of 8 makes it 0.875), armed on an identified spring table, or
+  stiffness_check_nominal_table: 0  #   1: on the nominal one too (docs/design.md, Plausibility); 0 here:
+                                    #   this tier's plant runs the closed-form spring, not the table's elastica
 homing:                     # the ball screw's zero (docs/design.md, Homing)
   required: 1               # 1: the screw encoder is incremental: stiffness refused until homed; 0 absolute
   at_startup: 1             # 1: home once feedback is there, before any command; 0 on request only

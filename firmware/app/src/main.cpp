@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -81,6 +82,7 @@ int main(int argc, char** argv) {
   // and no such file: then it is still held to the config, so a config made for another table is
   // refused as before).
   const SpringTableData* table_data = &DefaultSpringTableData();
+  std::uint64_t table_hash = table_data->params_hash;  // the one held to the config (an identified table's base)
   app::SpringTableFileLoad table_file;
   std::string table_source;
   bool use_table_file = !options.spring_table.empty();
@@ -92,6 +94,7 @@ int main(int argc, char** argv) {
     table_file = app::LoadSpringTableFile(options.spring_table, config);
     if (!table_file.table) return Fail(table_file.error);
     table_data = &table_file.table->data();
+    table_hash = table_file.table->checked_params_hash();
     table_source = "file " + options.spring_table + " (" + app::SpringTableOriginName(table_file.table->origin()) +
                    ", from " + table_data->source + ", sha256 " + table_file.sha256 + ")";
   } else {
@@ -104,7 +107,7 @@ int main(int argc, char** argv) {
     if (!options.spring_table.empty()) table_source += ": no " + options.spring_table;
   }
   std::fprintf(stderr, "vsa_firmware: spring table %s, hash 0x%016llx, %u x %u nodes\n", table_source.c_str(),
-               static_cast<unsigned long long>(table_data->params_hash), static_cast<unsigned>(table_data->n_w),
+               static_cast<unsigned long long>(table_hash), static_cast<unsigned>(table_data->n_w),
                static_cast<unsigned>(table_data->n_X));
   std::string error;
   const double telemetry_rate_hz =
@@ -145,7 +148,7 @@ int main(int argc, char** argv) {
   // --hal name, as a unit's command line gives it).
   const std::string actuator = config.name.c_str();
   lcm_bridge::IdentityInfo identity;
-  if (!app::MakeIdentityInfo({actuator, options.hal, options.config_path, options.can_config, table_data->params_hash,
+  if (!app::MakeIdentityInfo({actuator, options.hal, options.config_path, options.can_config, table_hash,
                               table_source},
                              &identity, &error)) {
     return Fail(error);
@@ -173,6 +176,8 @@ int main(int argc, char** argv) {
   const SpringTable spring(*table_data);  // the loaded table goes the compiled-in one's way
   Controller controller(config, spring);
   controller.SetCalibration(kept.values);
+  // The online stiffness check is armed on an identified table (docs/design.md, Plausibility).
+  controller.SetSpringTableIdentified(use_table_file && table_file.table->origin() == app::SpringTableOrigin::kIdentified);
   app::CalibrationKeeper keeper(options.calibration, kept, calibration.sha256, config);
   if (calibration.outcome == app::CalibrationLoad::Outcome::kRefused) {
     std::fprintf(stderr, "vsa_firmware: warning: calibration not used, starting uncalibrated: %s\n",

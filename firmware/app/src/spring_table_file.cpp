@@ -3,6 +3,7 @@
 
 #include <openssl/evp.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cmath>
@@ -84,9 +85,10 @@ const char* SpringTableOriginName(SpringTableOrigin origin) {
   return "unknown";
 }
 
-std::string SpringTableFileBytes(const SpringTableData& d, SpringTableOrigin origin, const std::string& source) {
+std::string SpringTableFileBytes(const SpringTableData& d, SpringTableOrigin origin, const std::string& source,
+                                 const SpringTableIdentification* identification) {
   std::string out(kSpringTableMagic, sizeof kSpringTableMagic);
-  PutU32(out, kSpringTableFileVersion);
+  PutU32(out, identification != nullptr ? kSpringTableFileVersionIdentified : kSpringTableFileVersion);
   PutU32(out, d.format);
   PutU32(out, static_cast<std::uint32_t>(origin));
   PutU32(out, 0);
@@ -106,6 +108,16 @@ std::string SpringTableFileBytes(const SpringTableData& d, SpringTableOrigin ori
   std::string text = source.substr(0, kSpringTableSourceBytes - 1);
   text.resize(kSpringTableSourceBytes, '\0');
   out += text;
+  if (identification != nullptr) {
+    const SpringTableIdentification& id = *identification;
+    PutU64(out, id.base_params_hash);
+    for (double v : {id.base_E_Pa, id.base_sigma_allow_Pa, id.stiffness_factor, id.roller_offset_m, id.stress_scale,
+                     id.fit_rms}) {
+      PutF64(out, v);
+    }
+    PutU32(out, id.fit_points);
+    PutU32(out, 0);
+  }
   const std::size_t row = std::size_t{d.n_X} + 2;
   if (d.ratios != nullptr) {
     for (std::size_t i = 0; i < 2 * row * d.n_w; ++i) PutF64(out, d.ratios[i]);
@@ -130,6 +142,42 @@ void SealSpringTableFile(std::string* bytes) {
 
 // Fills a LoadedSpringTable (its friend), one check after the other.
 struct SpringTableFileParser {
+  // An identified table's correction: in range, and its parameters the base ones corrected by it.
+  static std::string CheckIdentification(const LoadedSpringTable& table) {
+    const SpringTableIdentification& id = table.identification_;
+    const SpringParams& p = table.data_.params;
+    const double c = id.stiffness_factor;
+    if (!(c >= kIdentifiedStiffnessFactorMin && c <= kIdentifiedStiffnessFactorMax)) {
+      return "identified stiffness factor " + std::to_string(c) + ": allowed " +
+             std::to_string(kIdentifiedStiffnessFactorMin) + " to " + std::to_string(kIdentifiedStiffnessFactorMax) +
+             "; calibrate again (vsa calibrate spring)";
+    }
+    if (!(std::fabs(id.roller_offset_m) <= kIdentifiedRollerOffsetMax_m)) {
+      return "identified roller offset " + std::to_string(id.roller_offset_m) + " m: allowed within +-" +
+             std::to_string(kIdentifiedRollerOffsetMax_m) + " m; calibrate again (vsa calibrate spring)";
+    }
+    const double least_scale = std::max(c, std::cbrt(c));
+    if (!(id.stress_scale >= least_scale * (1.0 - 1e-12)) || !std::isfinite(id.stress_scale)) {
+      return "identified stress scale " + std::to_string(id.stress_scale) + ": must be at least max(c, c^(1/3)) = " +
+             std::to_string(least_scale) + " (the allowed deflection would exceed the real leaves')";
+    }
+    const auto near = [](double a, double b) { return std::isfinite(a) && std::fabs(a - b) <= 1e-12 * std::fabs(b); };
+    if (!(id.base_E_Pa > 0.0) || !near(p.E_Pa, id.base_E_Pa * c)) {
+      return "identified table: its E is not the base E times the stiffness factor";
+    }
+    if (!(id.base_sigma_allow_Pa > 0.0) || !near(p.sigma_allow_Pa, id.base_sigma_allow_Pa * c / id.stress_scale)) {
+      return "identified table: its sigma_allow is not the base one times c / stress scale";
+    }
+    SpringParams base = p;
+    base.E_Pa = id.base_E_Pa;
+    base.sigma_allow_Pa = id.base_sigma_allow_Pa;
+    if (SpringParamsHash(base) != id.base_params_hash) {
+      return "identified table: its base parameters' hash does not match them; calibrate again (vsa calibrate "
+             "spring)";
+    }
+    return {};
+  }
+
   static SpringTableFileLoad Parse(const std::string& bytes, const std::string& path, const ActuatorConfig& config) {
     SpringTableFileLoad out;
     const std::string where = "spring table " + path + ": ";
@@ -148,9 +196,19 @@ struct SpringTableFileParser {
                     "vsa_table_gen --table-out wrote");
     }
     const std::uint64_t version = GetU(bytes, 8, 4);
-    if (version != kSpringTableFileVersion) {
-      return refuse("file version " + std::to_string(version) + ", this firmware reads version " +
-                    std::to_string(kSpringTableFileVersion) + ": " + kRegenerate + " (with this firmware's tools)");
+    if (version != kSpringTableFileVersion && version != kSpringTableFileVersionIdentified) {
+      return refuse("file version " + std::to_string(version) + ", this firmware reads versions " +
+                    std::to_string(kSpringTableFileVersion) + " (nominal) and " +
+                    std::to_string(kSpringTableFileVersionIdentified) + " (identified): " + kRegenerate +
+                    " (with this firmware's tools)");
+    }
+    const bool identified_file = version == kSpringTableFileVersionIdentified;
+    const std::size_t arrays_at =
+        kSpringTableHeaderBytes + (identified_file ? kSpringTableIdentificationBytes : std::size_t{0});
+    if (bytes.size() < arrays_at + kSpringTableChecksumBytes) {
+      return refuse("truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the header, the " +
+                    std::to_string(kSpringTableIdentificationBytes) + "-byte identification and the checksum of a "
+                    "version 2 table file; " + kRegenerate);
     }
     const std::uint64_t layout = GetU(bytes, 12, 4);
     if (layout != kSpringTableFormat) {
@@ -168,7 +226,7 @@ struct SpringTableFileParser {
                     " along S (vsa_table_gen --n-w, --n-x, --n-s)");
     }
     const std::size_t doubles = Doubles(n_w, n_X, n_S);
-    const std::size_t expected = kSpringTableHeaderBytes + 8 * doubles + kSpringTableChecksumBytes;
+    const std::size_t expected = arrays_at + 8 * doubles + kSpringTableChecksumBytes;
     if (bytes.size() != expected) {
       return refuse(std::string(bytes.size() < expected ? "truncated" : "trailing bytes") + ": " +
                     std::to_string(bytes.size()) + " bytes, a " + std::to_string(n_w) + " x " + std::to_string(n_X) +
@@ -185,6 +243,11 @@ struct SpringTableFileParser {
     if (origin != static_cast<std::uint32_t>(SpringTableOrigin::kNominal) &&
         origin != static_cast<std::uint32_t>(SpringTableOrigin::kIdentified)) {
       return refuse("origin " + std::to_string(origin) + ": allowed are 1 (nominal) and 2 (identified)");
+    }
+    if (identified_file != (origin == static_cast<std::uint32_t>(SpringTableOrigin::kIdentified))) {
+      return refuse(std::string("origin ") + (identified_file ? "nominal in a version 2 file" : "identified in a version 1 file") +
+                    ": version 1 holds nominal tables, version 2 identified ones (with their correction); " +
+                    kRegenerate + ", or calibrate again (vsa calibrate spring)");
     }
 
     auto table = std::make_unique<LoadedSpringTable>();
@@ -207,7 +270,18 @@ struct SpringTableFileParser {
     d.n_X = n_X;
     d.n_S = n_S;
     d.S_top = GetF64(bytes, 120);
-    at = kSpringTableHeaderBytes;
+    if (identified_file) {
+      SpringTableIdentification& id = table->identification_;
+      id.base_params_hash = GetU(bytes, 256, 8);
+      id.base_E_Pa = GetF64(bytes, 264);
+      id.base_sigma_allow_Pa = GetF64(bytes, 272);
+      id.stiffness_factor = GetF64(bytes, 280);
+      id.roller_offset_m = GetF64(bytes, 288);
+      id.stress_scale = GetF64(bytes, 296);
+      id.fit_rms = GetF64(bytes, 304);
+      id.fit_points = static_cast<std::uint32_t>(GetU(bytes, 312, 4));
+    }
+    at = arrays_at;
     const auto read = [&](std::vector<double>& v, std::size_t n) {
       v.resize(n);
       for (double& x : v) {
@@ -227,9 +301,22 @@ struct SpringTableFileParser {
     if (!usable.ok()) {
       return refuse(std::string(usable.field) + ": " + usable.message + "; " + kRegenerate);
     }
-    const SpringTableCheck match = CheckSpringTableMatches(
-        d, config, "generate the table for this config: vsa_table_gen --config ACTUATOR.yaml --table-out FILE");
-    if (!match.ok) return refuse(match.message);
+    if (!identified_file) {
+      const SpringTableCheck match = CheckSpringTableMatches(
+          d, config, "generate the table for this config: vsa_table_gen --config ACTUATOR.yaml --table-out FILE");
+      if (!match.ok) return refuse(match.message);
+    } else {
+      const std::string why = CheckIdentification(*table);
+      if (!why.empty()) return refuse(why);
+      // Held to the config by the nominal parameters it corrects: the config stays nominal.
+      SpringTableData base = d;
+      base.params.E_Pa = table->identification_.base_E_Pa;
+      base.params.sigma_allow_Pa = table->identification_.base_sigma_allow_Pa;
+      base.params_hash = table->identification_.base_params_hash;
+      const SpringTableCheck match = CheckSpringTableMatches(
+          base, config, "identify the spring with this config: vsa calibrate spring --config ACTUATOR.yaml");
+      if (!match.ok) return refuse(std::string("identified table: its base (nominal) parameters: ") + match.message);
+    }
     out.table = std::move(table);
     out.sha256 = Hex(Sha256(bytes.data(), bytes.size()).data(), kSpringTableChecksumBytes);
     return out;

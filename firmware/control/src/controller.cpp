@@ -27,6 +27,9 @@ ConfigError CheckControlConfig(const ActuatorConfig& c) {
   if (DelayStates(k.motor1_feedback_latency_s, 1.0 / k.rate_hz) < 0) {
     return {"control.motor1_feedback_latency_s", "must be at most 4 control periods (4 / rate_hz)"};
   }
+  if (k.stiffness_check_nominal_table != 0 && k.stiffness_check_nominal_table != 1) {
+    return {"control.stiffness_check_nominal_table", "must be 1 (the nominal table trusted) or 0 (only an identified one)"};
+  }
   if (k.feedback_timeout_s * k.rate_hz < 1.0 - 1e-9) {
     return {"control.feedback_timeout_s", "must be at least one period, 1 / rate_hz"};
   }
@@ -52,6 +55,10 @@ PlausibilityLimits PlausibilityLimitsFor(const ActuatorConfig& config) {
   l.stuck_time_s = c.encoder_stuck_time_s;
   l.motor1_inertia_kgm2 = config.motor1.inertia_kgm2;
   l.motor1_damping_Nms_per_rad = config.motor1.damping_Nms_per_rad;
+  l.stiffness_min_torque_Nm = c.stiffness_min_torque_Nm;
+  l.stiffness_tau_s = c.stiffness_ratio_tau_s;
+  l.stiffness_margin = c.stiffness_margin;
+  l.stiffness_time_s = c.stiffness_time_s;
   return l;
 }
 
@@ -82,6 +89,11 @@ Controller::Controller(const ActuatorConfig& config, const SpringModel& spring)
   if (!config_ok_) status_.faults |= kFaultConfig;
   status_.homed = config.homing.required == 0;
   status_.screw_offset_m = config.ball_screw.home_offset_m;
+  SetSpringTableIdentified(false);
+}
+
+void Controller::SetSpringTableIdentified(bool identified) {
+  status_.stiffness_check_armed = identified || config_.control.stiffness_check_nominal_table != 0;
 }
 
 bool Controller::SetCalibration(const Calibration& c) {
@@ -201,11 +213,15 @@ std::uint32_t Controller::PlausibilityFaults(const Feedback& fb, bool fresh, dou
   in.tau_spring_Nm = s.tau_spring_Nm;
   in.judge_torque = s.homed && s.faults == 0 && s.enabled && (s.health & kHealthDriveNotReady) == 0 &&
                     s.mode != Mode::kIdle && s.mode != Mode::kHome;
+  in.stiffness_armed = s.stiffness_check_armed;
   const std::uint32_t faults = plausibility_.Update(in);
   s.reading_age_s = plausibility_.age_excess_s();
   for (int i = 0; i < 3; ++i) s.encoder_noise_rad[i] = plausibility_.noise_rms_rad(i);
   s.torque_residual_Nm = plausibility_.residual_Nm();
   s.suspect_shaft = plausibility_.suspect_shaft();
+  s.stiffness_ratio = plausibility_.stiffness_ratio();
+  s.stiffness_estimate_Nm_per_rad = s.stiffness_ratio * s.k_Nm_per_rad;
+  s.stiffness_judged = plausibility_.stiffness_judged();
   // After a fault the drives are off and the actuator may hit its stops: the first fault names
   // the cause, what the sensors see after it is its consequence.
   return s.faults == 0 ? faults : 0u;

@@ -66,6 +66,7 @@ const char* FaultBitName(std::uint32_t bit) {
     case kFaultEncoderNoise: return "encoder_noise";
     case kFaultTorqueResidual: return "torque_residual";
     case kFaultReadingAge: return "reading_age";
+    case kFaultStiffnessMismatch: return "stiffness_mismatch";
     default: return "unknown";
   }
 }

@@ -20,7 +20,8 @@ PlausibilityMonitor::PlausibilityMonitor(const PlausibilityLimits& limits)
     : limits_(limits),
       noise_alpha_(1.0 - std::exp(-limits.period_s / limits.noise_window_s)),
       residual_alpha_(1.0 - std::exp(-2.0 * std::numbers::pi * limits.residual_hz * limits.period_s)),
-      inertia_per_period_(limits.motor1_inertia_kgm2 / limits.period_s) {}
+      inertia_per_period_(limits.motor1_inertia_kgm2 / limits.period_s),
+      ratio_alpha_(1.0 - std::exp(-limits.period_s / limits.stiffness_tau_s)) {}
 
 void PlausibilityMonitor::Restart() {
   age_over_s_ = 0.0;
@@ -31,6 +32,11 @@ void PlausibilityMonitor::Restart() {
   torque_primed_ = false;
   residual_Nm_ = 0.0;
   residual_over_s_ = 0.0;
+  measured_lp_Nm_ = 0.0;
+  model_lp_Nm_ = 0.0;
+  ratio_ = 1.0;
+  ratio_judged_ = false;
+  ratio_over_s_ = 0.0;
   suspect_ = -1;
 }
 
@@ -38,6 +44,7 @@ std::uint32_t PlausibilityMonitor::Update(const PlausibilityInput& in) {
   clock_s_ += in.period_s;
   const bool was_fresh = last_fresh_;
   last_fresh_ = in.fresh;
+  ratio_judged_ = false;
   if (!in.fresh) {
     // Nothing new to judge; a reading that does not come is FeedbackMonitor's to time out.
     for (double& s : unchanged_s_) s += in.period_s;
@@ -104,15 +111,21 @@ std::uint32_t PlausibilityMonitor::CheckTorque(const PlausibilityInput& in) {
     torque_primed_ = false;
     residual_Nm_ = 0.0;
     residual_over_s_ = 0.0;
+    measured_lp_Nm_ = 0.0;
+    model_lp_Nm_ = 0.0;
     return 0;
   }
   const double v = in.dq_rad_per_s[kMotor1];
+  std::uint32_t stiffness = 0;
   if (torque_primed_) {
     // Trapezoidal in the torques and the speed, as LinkLoadObserver: a ringing spring balances out.
-    const double r = inertia_per_period_ * (v - last_v1_) +
-                     0.5 * limits_.motor1_damping_Nms_per_rad * (v + last_v1_) -
-                     0.5 * (in.motor1_torque_Nm + last_tau_) - 0.5 * (in.tau_spring_Nm + last_spring_);
+    const double measured = inertia_per_period_ * (v - last_v1_) +
+                            0.5 * limits_.motor1_damping_Nms_per_rad * (v + last_v1_) -
+                            0.5 * (in.motor1_torque_Nm + last_tau_);
+    const double model = 0.5 * (in.tau_spring_Nm + last_spring_);
+    const double r = measured - model;
     residual_Nm_ += residual_alpha_ * (r - residual_Nm_);
+    stiffness = CheckStiffness(in, measured, model);
   }
   torque_primed_ = true;
   last_v1_ = v;
@@ -120,7 +133,7 @@ std::uint32_t PlausibilityMonitor::CheckTorque(const PlausibilityInput& in) {
   last_spring_ = in.tau_spring_Nm;
   const double bound = limits_.residual_Nm + limits_.residual_fraction * std::fabs(in.tau_spring_Nm);
   residual_over_s_ = std::fabs(residual_Nm_) > bound ? residual_over_s_ + in.period_s : 0.0;
-  if (residual_over_s_ < limits_.residual_time_s) return 0;
+  if (residual_over_s_ < limits_.residual_time_s) return stiffness;
   for (int i : {kLink, kMotor1}) {
     if (unchanged_s_[i] >= limits_.stuck_time_s) {
       if (suspect_ < 0) suspect_ = i;
@@ -128,6 +141,23 @@ std::uint32_t PlausibilityMonitor::CheckTorque(const PlausibilityInput& in) {
     }
   }
   return kFaultTorqueResidual;
+}
+
+// The spring's torque as motor 1 feels it (+T, docs/design.md Units and signs) over the table's,
+// both through the residual's low-pass (so a ringing spring shows in both alike), judged where the
+// table's is large enough that the drive's torque noise does not dominate the ratio.
+std::uint32_t PlausibilityMonitor::CheckStiffness(const PlausibilityInput& in, double measured_Nm, double model_Nm) {
+  measured_lp_Nm_ += residual_alpha_ * (measured_Nm - measured_lp_Nm_);
+  model_lp_Nm_ += residual_alpha_ * (model_Nm - model_lp_Nm_);
+  if (!(std::fabs(model_lp_Nm_) >= limits_.stiffness_min_torque_Nm)) return 0;  // held, its window too
+  ratio_judged_ = true;
+  ratio_ += ratio_alpha_ * (measured_lp_Nm_ / model_lp_Nm_ - ratio_);
+  if (!in.stiffness_armed) {
+    ratio_over_s_ = 0.0;
+    return 0;
+  }
+  ratio_over_s_ = std::fabs(ratio_ - 1.0) > limits_.stiffness_margin ? ratio_over_s_ + in.period_s : 0.0;
+  return ratio_over_s_ >= limits_.stiffness_time_s ? std::uint32_t{kFaultStiffnessMismatch} : 0u;
 }
 
 }  // namespace vsa

@@ -3,9 +3,17 @@
 // compiled-in table, at build time) and/or as a table file for vsa_firmware --spring-table
 // (vsa/app/spring_table_file.h), both from the one builder.
 //   vsa_table_gen --config FILE [--out FILE.cpp] [--table-out FILE] [--n-w N] [--n-x N] [--n-s N]
+//                 [--stiffness-factor C --roller-offset-m O [--fit-rms R] [--fit-points N]]
+//   vsa_table_gen --config FILE --eval POINTS|- [--stiffness-factor C] [--roller-offset-m O]
+// With a correction (vsa calibrate spring's fit) --table-out writes an identified table (origin 2,
+// file version 2): the elastica of E scaled by C evaluated at x_r + O, the stress limit on the
+// safe side (docs/calibration-spring.md). --eval prints the elastica (nominal, or corrected) at
+// each "delta_rad x_r_m" line of POINTS as CSV, without the envelope's limits: the fit's model.
 // A bad config is refused with the reader's message on stderr and exit status 2.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +23,7 @@
 
 #include "vsa/app/spring_table_file.h"
 #include "vsa/config_yaml/config_file.h"
+#include "vsa/sim/elastica_spring_model.h"
 #include "vsa/table_gen/spring_table_builder.h"
 
 namespace {
@@ -67,6 +76,45 @@ CLI::Validator GridCount() {
       "");
 }
 
+// The elastica of `params` at x_r + o, times c, at each "delta_rad x_r_m" line of `in`: CSV on stdout.
+int Evaluate(std::istream& in, const std::string& name, const vsa::SpringParams& params,
+             const vsa::SpringCorrection& corr) {
+  const vsa::SpringParams p = vsa::CorrectedSpringParams(params, corr);
+  const vsa::ElasticaSpringModel model(p);
+  std::printf("delta_rad,x_r_m,tau_Nm,k_Nm_per_rad,delta_max_rad,valid\n");
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const std::size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream fields(line);
+    double delta = 0.0;
+    double x_r = 0.0;
+    std::string extra;
+    if (!(fields >> delta >> x_r) || (fields >> extra) || !std::isfinite(delta) || !std::isfinite(x_r) ||
+        !(x_r > 0.0)) {
+      std::cerr << "vsa_table_gen: error: --eval " << name << ":" << number << ": '" << line
+                << "': expected two numbers, delta_rad and x_r_m > 0\n";
+      return 2;
+    }
+    const double x = x_r + corr.roller_offset_m;
+    const vsa::ElasticaPoint point = model.Solve(delta, x);
+    const double delta_max = model.StressLimitedDelta(x);
+    std::printf("%.17g,%.17g,%.17g,%.17g,%.17g,%d\n", delta, x_r, point.solved ? point.state.tau_Nm : 0.0,
+                point.solved ? point.state.k_Nm_per_rad : 0.0, delta_max, point.solved ? 1 : 0);
+  }
+  return 0;
+}
+
+// "fit c 1.07720, offset +0.3120 mm, rms 0.21 % over 48 points, on NAME", the identified table's source.
+std::string IdentifiedSource(const vsa::SpringCorrection& corr, double rms, int points, const std::string& name) {
+  char text[160];
+  std::snprintf(text, sizeof text, "fit c %.5f, offset %+.4f mm, rms %.3g %% over %d points, on %s",
+                corr.stiffness_factor, 1e3 * corr.roller_offset_m, 100.0 * rms, points, name.c_str());
+  return text;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,6 +122,11 @@ int main(int argc, char** argv) {
   std::string out_path;
   std::string table_out_path;
   vsa::SpringTableGrid grid;
+  std::string eval_path;
+  std::string check_path;
+  vsa::SpringCorrection corr;
+  double fit_rms = 0.0;
+  int fit_points = 0;
   CLI::App app("vsa_table_gen: writes the firmware's spring table from an actuator config: C++ source "
                "(compiled in) and/or a table file (vsa_firmware --spring-table)",
                "vsa_table_gen");
@@ -91,8 +144,32 @@ int main(int argc, char** argv) {
   app.add_option("--n-s", grid.n_S, "grid points along S^2 for the arc length (default " + std::to_string(grid.n_S) + ")")
       ->type_name("N")
       ->check(GridCount());
-  app.footer("At least one of --out, --table-out. A bad config is refused with the reader's message on stderr "
-             "and exit status 2.");
+  auto* factor_opt = app.add_option("--stiffness-factor", corr.stiffness_factor,
+                                    "identified: the leaves' stiffness over the nominal, c (T = c T_nominal(delta, "
+                                    "x_r + o)), in [0.5, 2]")
+                         ->type_name("C")
+                         ->check(CLI::Range(vsa::kSpringCorrectionFactorMin, vsa::kSpringCorrectionFactorMax));
+  auto* offset_opt = app.add_option("--roller-offset-m", corr.roller_offset_m,
+                                    "identified: the rollers stand at x_r + O [m], within +-0.002")
+                         ->type_name("O")
+                         ->check(CLI::Range(-vsa::kSpringCorrectionOffsetMax_m, vsa::kSpringCorrectionOffsetMax_m));
+  app.add_option("--fit-rms", fit_rms, "identified: the fit's RMS residual over the largest torque (recorded)")
+      ->type_name("R")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--fit-points", fit_points, "identified: the points the fit used (recorded)")
+      ->type_name("N")
+      ->check(CLI::Range(0, 1000000));
+  app.add_option("--eval", eval_path,
+                 "print the elastica (corrected, with --stiffness-factor/--roller-offset-m) at each "
+                 "\"delta_rad x_r_m\" line of POINTS ('-': stdin) as CSV, and nothing else")
+      ->type_name("POINTS");
+  app.add_option("--check", check_path,
+                 "load a table file as vsa_firmware --spring-table does, against --config: print its origin, "
+                 "source and sha256, or the firmware's refusal (exit 2)")
+      ->type_name("FILE");
+  app.footer("At least one of --out, --table-out, --eval, --check. With --stiffness-factor or --roller-offset-m, "
+             "--table-out writes an identified table (file version 2). A bad config is refused with the "
+             "reader's message on stderr and exit status 2.");
   app.allow_extras();  // reported below with the allowed options
   const std::string usage = app.help();
   try {
@@ -105,11 +182,46 @@ int main(int argc, char** argv) {
   }
   if (!app.remaining().empty()) {
     return Fail("unknown option " + app.remaining().front() +
-                    ": allowed: --config, --out, --table-out, --n-w, --n-x, --n-s",
+                    ": allowed: --config, --out, --table-out, --n-w, --n-x, --n-s, --stiffness-factor, "
+                    "--roller-offset-m, --fit-rms, --fit-points, --eval, --check",
                 usage);
   }
   if (config_path.empty()) return Fail("missing --config FILE", usage);
+  const bool identified = factor_opt->count() > 0 || offset_opt->count() > 0;
+  if (!check_path.empty()) {
+    const vsa::ConfigLoad load = vsa::LoadActuatorConfig(config_path);
+    if (!load.ok) {
+      std::cerr << "vsa_table_gen: error: " << load.error << "\n";
+      return 2;
+    }
+    const vsa::app::SpringTableFileLoad file = vsa::app::LoadSpringTableFile(check_path, load.config);
+    if (!file.table) {
+      std::cerr << "vsa_table_gen: error: " << file.error << "\n";
+      return 2;
+    }
+    std::cout << "spring table " << check_path << ": loads: "
+              << vsa::app::SpringTableOriginName(file.table->origin()) << ", from " << file.table->data().source
+              << ", sha256 " << file.sha256 << "\n";
+    return 0;
+  }
+  if (!eval_path.empty()) {
+    if (!out_path.empty() || !table_out_path.empty()) return Fail("--eval prints only: no --out, --table-out", usage);
+    const vsa::ConfigLoad load = vsa::LoadActuatorConfig(config_path);
+    if (!load.ok) {
+      std::cerr << "vsa_table_gen: error: " << load.error << "\n";
+      return 2;
+    }
+    if (eval_path == "-") return Evaluate(std::cin, "stdin", vsa::SpringParamsFromConfig(load.config), corr);
+    std::ifstream points(eval_path);
+    if (!points) return Fail("--eval " + eval_path + ": cannot read it", usage);
+    return Evaluate(points, eval_path, vsa::SpringParamsFromConfig(load.config), corr);
+  }
   if (out_path.empty() && table_out_path.empty()) return Fail("missing --out FILE.cpp or --table-out FILE", usage);
+  if (identified && (!out_path.empty() || table_out_path.empty())) {
+    return Fail("--stiffness-factor/--roller-offset-m: an identified table is written as a file (--table-out "
+                "FILE), not compiled in (--out)",
+                usage);
+  }
   if (!table_out_path.empty() && (grid.n_w > vsa::app::kSpringTableMaxNW || grid.n_X > vsa::app::kSpringTableMaxNX ||
                                   grid.n_S > vsa::app::kSpringTableMaxNS)) {
     return Fail("--table-out: the firmware loads at most " + std::to_string(vsa::app::kSpringTableMaxNW) +
@@ -124,7 +236,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   const vsa::SpringParams params = vsa::SpringParamsFromConfig(load.config);
-  const vsa::SpringTableBuild build = vsa::BuildSpringTable(params, config_path, grid);
+  const std::string name = std::filesystem::path(config_path).filename().string();
+  const std::string source = identified ? IdentifiedSource(corr, fit_rms, fit_points, name) : config_path;
+  const vsa::SpringTableBuild build = identified ? vsa::BuildIdentifiedSpringTable(params, corr, source, grid)
+                                                 : vsa::BuildSpringTable(params, config_path, grid);
   if (!build.table) {
     std::cerr << "vsa_table_gen: error: " << config_path << ": " << build.error << "\n";
     return 2;
@@ -138,10 +253,24 @@ int main(int argc, char** argv) {
   if (!table_out_path.empty()) {
     // The table's source names the config by its file name only: no path of the build machine
     // goes onto the board (the identity and the firmware's messages show it).
-    const std::string name = std::filesystem::path(config_path).filename().string();
-    const int rc = WriteIfChanged(
-        table_out_path, vsa::app::SpringTableFileBytes(table, vsa::app::SpringTableOrigin::kNominal, name));
-    if (rc != 0) return rc;
+    if (!identified) {
+      const int rc = WriteIfChanged(
+          table_out_path, vsa::app::SpringTableFileBytes(table, vsa::app::SpringTableOrigin::kNominal, name));
+      if (rc != 0) return rc;
+    } else {
+      vsa::app::SpringTableIdentification id;
+      id.base_params_hash = vsa::SpringParamsHash(params);
+      id.base_E_Pa = params.E_Pa;
+      id.base_sigma_allow_Pa = params.sigma_allow_Pa;
+      id.stiffness_factor = corr.stiffness_factor;
+      id.roller_offset_m = corr.roller_offset_m;
+      id.stress_scale = corr.StressScale();
+      id.fit_rms = fit_rms;
+      id.fit_points = static_cast<std::uint32_t>(fit_points);
+      const int rc = WriteIfChanged(
+          table_out_path, vsa::app::SpringTableFileBytes(table, vsa::app::SpringTableOrigin::kIdentified, source, &id));
+      if (rc != 0) return rc;
+    }
   }
   return 0;
 }

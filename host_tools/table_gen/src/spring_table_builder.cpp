@@ -27,9 +27,43 @@ void FillGhosts(std::vector<double>& v, std::size_t first, std::size_t step, std
 
 }  // namespace
 
+SpringParams CorrectedSpringParams(const SpringParams& nominal, const SpringCorrection& correction) {
+  SpringParams p = nominal;
+  const double c = correction.stiffness_factor;
+  p.E_Pa = nominal.E_Pa * c;
+  // The model's stress per deflection goes with E (F ~ E I); the leaves' may go with max(c, c^(1/3))
+  // (a stiffer modulus, or thicker leaves): allow E-scaled stress up to c / max(c, c^(1/3)) of it.
+  p.sigma_allow_Pa = nominal.sigma_allow_Pa * (c / correction.StressScale());
+  return p;
+}
+
 SpringTableBuild BuildSpringTable(const SpringParams& params, const std::string& source,
                                   const SpringTableGrid& grid) {
+  return BuildIdentifiedSpringTable(params, SpringCorrection{}, source, grid);
+}
+
+SpringTableBuild BuildIdentifiedSpringTable(const SpringParams& nominal, const SpringCorrection& correction,
+                                            const std::string& source, const SpringTableGrid& grid) {
   SpringTableBuild out;
+  const bool identity = correction.stiffness_factor == 1.0 && correction.roller_offset_m == 0.0;
+  const double o = correction.roller_offset_m;
+  if (!identity) {
+    if (!(correction.stiffness_factor >= kSpringCorrectionFactorMin &&
+          correction.stiffness_factor <= kSpringCorrectionFactorMax)) {
+      out.error = "stiffness factor " + std::to_string(correction.stiffness_factor) + ": allowed " +
+                  std::to_string(kSpringCorrectionFactorMin) + " to " + std::to_string(kSpringCorrectionFactorMax);
+      return out;
+    }
+    if (!(std::fabs(o) <= kSpringCorrectionOffsetMax_m) || !(nominal.x_r_min_m + o > 0.0) ||
+        !(nominal.x_r_max_m + o < nominal.L_m)) {
+      out.error = "roller offset " + std::to_string(o) + " m: allowed within +-" +
+                  std::to_string(kSpringCorrectionOffsetMax_m) + " m, the rollers staying on the leaf";
+      return out;
+    }
+  }
+  // The table's parameters: the corrected ones (nominal for the identity, bit for bit). The
+  // spring is evaluated where the rollers really stand, x_r + o.
+  const SpringParams params = identity ? nominal : CorrectedSpringParams(nominal, correction);
   if (grid.n_w < 2 || grid.n_X < 4 || grid.n_S < 4 || grid.n_w > 4096 || grid.n_X > 4096 ||
       grid.n_S > 4096) {
     out.error = "table grids need 2 to 4096 nodes along w, 4 to 4096 along X and S";
@@ -39,13 +73,16 @@ SpringTableBuild BuildSpringTable(const SpringParams& params, const std::string&
   const double EI = params.E_Pa * params.I_m4();
   const double x_min = params.x_r_min_m;
   const double x_max = params.x_r_max_m;
-  const double S_top = params.LeafForceLimit_N(x_max) * x_max * x_max / (2.0 * EI);
+  // sin(phi) as the table computes it, F x_r^2 / (2 E I) with the table's E and x_r: at the stress
+  // limit at x_r_max (the largest: delta_max grows with x_r), where the rollers stand at x_max + o.
+  double S_top = params.LeafForceLimit_N(x_max) * x_max * x_max / (2.0 * EI);
+  if (!identity) S_top = params.LeafForceLimit_N(x_max + o) * x_max * x_max / (2.0 * EI);
   if (!(S_top < 0.9)) {
     out.error = "the stress limit lies too near a 90 degree leaf slope (sin(phi) = " +
                 std::to_string(S_top) + " at x_r_max): the table does not cover such springs";
     return out;
   }
-  if (!(model.StressLimitedDelta(x_max) < 0.5 * 3.14159265358979323846)) {
+  if (!(model.StressLimitedDelta(x_max + o) < 0.5 * 3.14159265358979323846)) {
     out.error = "the deflection limit at x_r_max exceeds 90 degrees: the table does not cover it";
     return out;
   }
@@ -70,22 +107,23 @@ SpringTableBuild BuildSpringTable(const SpringParams& params, const std::string&
     const double X = j + 1 == n_X ? X1 : X0 + (X1 - X0) * static_cast<double>(j) /
                                               static_cast<double>(n_X - 1);
     const double x = std::sqrt(X);
-    const double delta_max = model.StressLimitedDelta(x);
+    const double delta_max = model.StressLimitedDelta(x + o);
     q[j + 1] = X / delta_max;
     for (std::size_t i = 0; i < n_w; ++i) {
       double& tau_ij = tau[i * stride + j + 1];
       double& k_ij = k[i * stride + j + 1];
-      if (i == 0) {  // delta = 0: both ratios are exactly 1 in the limit
-        tau_ij = 1.0;
-        k_ij = 1.0;
+      if (i == 0) {  // delta = 0: both ratios are exactly 1 in the limit where the rollers stand
+        const double ratio = identity ? 1.0 : X * x / ((x + o) * (x + o) * (x + o));  // (x_r / (x_r + o))^3
+        tau_ij = ratio;
+        k_ij = ratio;
         continue;
       }
       const double w = static_cast<double>(i) / static_cast<double>(n_w - 1);
       const double delta = std::sqrt(w) * delta_max;
-      const ElasticaPoint p = model.Solve(delta, x);
+      const ElasticaPoint p = model.Solve(delta, x + o);
       if (!p.solved) {
         out.error = "the elastica has no solution at delta = " + std::to_string(delta) +
-                    " rad, x_r = " + std::to_string(x) + " m";
+                    " rad, x_r = " + std::to_string(x + o) + " m";
         return out;
       }
       const double x3 = X * x;

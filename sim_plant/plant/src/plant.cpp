@@ -49,6 +49,9 @@ Plant::Plant(const ActuatorConfig& actuator, const PlantSimConfig& sim, const Pl
       link_stop_Nms_per_rad_(sim.mechanism.link_stop_damping_Nms_per_rad),
       substep_hz_(sim.integrator.substep_hz),
       torque_constant_Nm_per_A_{actuator.motor1.torque_constant_Nm_per_A, actuator.motor2.torque_constant_Nm_per_A},
+      n_leaves_(actuator.spring.n_leaves),
+      leaf_break_s_(sim.spring.leaf_break_s),
+      leaf_break_count_(sim.spring.leaf_break_count),
       drive1_(DriveFor(actuator.motor1, sim.drives, sim.drives.motor1_vel_gain_Nm_per_rad_per_s)),
       drive2_(DriveFor(actuator.motor2, sim.drives, sim.drives.motor2_vel_gain_Nm_per_rad_per_s,
                        sim.drives.motor2_pos_gain_per_s, sim.drives.motor2_vel_integrator_gain_Nm_per_rad)),
@@ -121,7 +124,15 @@ Plant::Vector6 Plant::Derivative(double t_s, const Vector6& x, double tau_m1_Nm,
   const double delta_rad = x[kQl] - x[kQm1];
   const double x_r_m = screw_m_per_rad_ * x[kQm2] + home_offset_m_;
   const double dx_r_m_per_s = screw_m_per_rad_ * x[kDqm2];
-  const PlantSpringForces spring = spring_.Evaluate(delta_rad, x_r_m);
+  PlantSpringForces spring = spring_.Evaluate(delta_rad, x_r_m);
+  if ((leaf_break_s_ > 0.0 && t_s >= leaf_break_s_) || disturbance_.broken_leaves > 0) {
+    // A broken leaf carries nothing; the others bend as before (the roller sets their y), so the
+    // torque, stiffness and axial force scale with the leaves left, the leaf force and slope do not.
+    const double share = SpringShare(t_s);
+    spring.tau_Nm *= share;
+    spring.k_Nm_per_rad *= share;
+    spring.F_ax_N *= share;
+  }
   const double tau_screw_Nm = ScrewTorque_Nm(spring.F_ax_N, x[kDqm2]);
   const double tau_roller_stop_Nm = RollerStop_N(x_r_m, dx_r_m_per_s) * screw_m_per_rad_;
   const double tau_link_stop_Nm = LinkStop_Nm(x[kQl], x[kDql]);
@@ -208,6 +219,13 @@ std::uint32_t Plant::drive_error(int motor) const { return motor == 0 || motor =
 
 void Plant::ClearDriveErrors(int motor) {
   if (motor == 0 || motor == 1) mutable_drive(motor).ClearErrors();
+}
+
+double Plant::SpringShare(double t_s) const {
+  int broken = disturbance_.broken_leaves;
+  if (leaf_break_s_ > 0.0 && t_s >= leaf_break_s_) broken += leaf_break_count_;
+  if (broken <= 0) return 1.0;
+  return broken >= n_leaves_ ? 0.0 : static_cast<double>(n_leaves_ - broken) / static_cast<double>(n_leaves_);
 }
 
 void Plant::SetDisturbance(const PlantDisturbance& disturbance) {

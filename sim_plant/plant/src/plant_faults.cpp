@@ -14,7 +14,7 @@ namespace {
 
 constexpr const char* kKindNames[kFaultKinds] = {
     "death", "silent", "drop", "delay", "corrupt", "clock_stall", "stuck_encoder",
-    "noisy_encoder", "jam", "impact", "axis_error", "refuse_closed_loop", "bus_off"};
+    "noisy_encoder", "jam", "impact", "axis_error", "refuse_closed_loop", "bus_off", "leaf_break"};
 constexpr const char* kTargetNames = "all, motor1, motor2, link";
 
 std::uint64_t SplitMix64(std::uint64_t x) {
@@ -134,6 +134,10 @@ bool ParseFaultSchedule(const std::string& text, FaultSchedule* out, std::string
       *error = where + "delay: value is cycles, 0.." + std::to_string(PlantFaults::kMaxDelayCycles);
       return false;
     }
+    if (e.kind == FaultKind::kLeafBreak && !(e.value >= 1.0 && e.value == std::floor(e.value))) {
+      *error = where + "leaf_break: value is the leaves broken, a whole number >= 1 (at most spring.n_leaves)";
+      return false;
+    }
     if (!out->Add(e)) {
       *error = where + "at most " + std::to_string(FaultSchedule::kMaxEvents) + " faults";
       return false;
@@ -174,6 +178,7 @@ void PlantFaults::BeforeStep(std::int64_t cycle, Plant* plant) const {
     if (!e.ActiveAt(cycle)) continue;
     if (e.kind == FaultKind::kImpact) d.link_torque_Nm += e.value;
     if (e.kind == FaultKind::kJam) d.screw_jammed = true;
+    if (e.kind == FaultKind::kLeafBreak) d.broken_leaves += static_cast<int>(e.value);
   }
   plant->SetDisturbance(d);
 }

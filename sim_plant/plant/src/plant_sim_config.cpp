@@ -84,6 +84,13 @@ ConfigError CheckPlantSimConfig(const PlantSimConfig& sim, const ActuatorConfig&
     return {"spring.truth_roller_offset_m",
             "must be in [0, 0.002] m: the rollers' offset from where the screw says is drawn uniformly in +- this"};
   }
+  if (!(std::isfinite(sim.spring.leaf_break_s) && sim.spring.leaf_break_s >= 0.0)) {
+    return {"spring.leaf_break_s", "must be a finite number >= 0 (s of plant time after start; 0: no leaf breaks)"};
+  }
+  if (!(sim.spring.leaf_break_count >= 1 && sim.spring.leaf_break_count <= actuator.spring.n_leaves)) {
+    return {"spring.leaf_break_count",
+            "must be a whole number in [1, spring.n_leaves of the actuator config]: the leaves that break"};
+  }
   // The truth is evaluated at x_r + offset: the roller must stay on the leaf (x_r < L) and off the
   // clamp at both ends of the travel.
   if (sim.spring.truth_roller_offset_m > 0.0 &&

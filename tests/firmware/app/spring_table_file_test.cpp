@@ -122,8 +122,8 @@ TEST_F(SpringTableFileTest, RefusesABadMagic) {
 
 TEST_F(SpringTableFileTest, RefusesAnotherVersionOrLayout) {
   std::string bytes = bytes_;
-  bytes[8] = 2;
-  ExpectRefused(bytes, "file version 2, this firmware reads version 1");
+  bytes[8] = 3;
+  ExpectRefused(bytes, "file version 3, this firmware reads versions 1 (nominal) and 2 (identified)");
   bytes = bytes_;
   bytes[12] = 9;
   ExpectRefused(bytes, "table layout 9");
@@ -201,6 +201,157 @@ TEST_F(SpringTableFileTest, RefusesAnUnknownOrigin) {
   bytes[16] = 7;
   SealSpringTableFile(&bytes);
   ExpectRefused(bytes, "origin 7: allowed are 1 (nominal) and 2 (identified)");
+}
+
+// ---------------------------------------------------------------- identified tables (file version 2)
+class IdentifiedSpringTableTest : public SpringTableFileTest {
+ protected:
+  static constexpr double kFactor = 1.08;
+  static constexpr double kOffset_m = -0.0003;
+
+  void SetUp() override {
+    SpringTableFileTest::SetUp();
+    nominal_ = SpringParamsFromConfig(config_);
+    identified_ = BuildIdentifiedSpringTable(nominal_, {kFactor, kOffset_m}, "fit c 1.08 on default_actuator.yaml");
+    ASSERT_TRUE(identified_.table) << identified_.error;
+    id_ = Identification({kFactor, kOffset_m});
+    id_bytes_ = SpringTableFileBytes(identified_.table->data(), SpringTableOrigin::kIdentified,
+                                     "fit c 1.08 on default_actuator.yaml", &id_);
+  }
+
+  SpringTableIdentification Identification(const SpringCorrection& c) const {
+    SpringTableIdentification id;
+    id.base_params_hash = SpringParamsHash(nominal_);
+    id.base_E_Pa = nominal_.E_Pa;
+    id.base_sigma_allow_Pa = nominal_.sigma_allow_Pa;
+    id.stiffness_factor = c.stiffness_factor;
+    id.roller_offset_m = c.roller_offset_m;
+    id.stress_scale = c.StressScale();
+    id.fit_rms = 0.002;
+    id.fit_points = 28;
+    return id;
+  }
+
+  SpringParams nominal_;
+  SpringTableBuild identified_;
+  SpringTableIdentification id_;
+  std::string id_bytes_;
+};
+
+TEST_F(IdentifiedSpringTableTest, TheIdentityCorrectionIsTheNominalTableBitForBit) {
+  const SpringTableBuild same = BuildIdentifiedSpringTable(nominal_, SpringCorrection{}, "default_actuator.yaml");
+  ASSERT_TRUE(same.table) << same.error;
+  const std::string a = SpringTableFileBytes(same.table->data(), SpringTableOrigin::kNominal, "default_actuator.yaml");
+  EXPECT_EQ(a, bytes_);
+}
+
+TEST_F(IdentifiedSpringTableTest, LoadsCheckedByItsBaseParametersAndAnswersTheCorrectedSpring) {
+  EXPECT_EQ(id_bytes_.size(), bytes_.size() + kSpringTableIdentificationBytes);
+  EXPECT_EQ(id_bytes_[8], 2);  // file version 2
+  const SpringTableFileLoad load = Parse(id_bytes_);
+  ASSERT_NE(load.table, nullptr) << load.error;
+  EXPECT_EQ(load.table->origin(), SpringTableOrigin::kIdentified);
+  EXPECT_EQ(load.table->checked_params_hash(), SpringParamsHash(nominal_));  // the config's: it stays nominal
+  EXPECT_NE(load.table->data().params_hash, SpringParamsHash(nominal_));
+  EXPECT_DOUBLE_EQ(load.table->data().params.E_Pa, kFactor * nominal_.E_Pa);
+  EXPECT_EQ(load.table->identification().stiffness_factor, kFactor);
+  EXPECT_EQ(load.table->identification().roller_offset_m, kOffset_m);
+  EXPECT_EQ(load.table->identification().fit_points, 28u);
+  EXPECT_STREQ(load.table->data().source, "fit c 1.08 on default_actuator.yaml");
+  // T and k are the corrected spring's, c T_nominal(delta, x_r + o); the allowed deflection is
+  // where the stiffer leaves (E c: stress x c) reach sigma_allow, never beyond the nominal's there.
+  const SpringTable identified(load.table->data());
+  const SpringTable nominal(DefaultSpringTableData());
+  ASSERT_TRUE(identified.usable());
+  for (const double x_r : {0.016, 0.0231, 0.035, 0.0549}) {
+    EXPECT_LE(identified.DeltaMax(x_r), nominal.DeltaMax(x_r + kOffset_m));
+    EXPECT_GT(identified.DeltaMax(x_r), 0.8 * nominal.DeltaMax(x_r + kOffset_m));
+    for (const double u : {0.0, 0.3, -0.7, 0.95}) {
+      const double delta = u * identified.DeltaMax(x_r);
+      const SpringState a = identified.Evaluate(delta, x_r);
+      const SpringState b = nominal.Evaluate(delta, x_r + kOffset_m);
+      ASSERT_TRUE(a.valid && b.valid) << x_r << " " << delta;
+      // Within 0.05 %: the offset's factor (x_r / (x_r + o))^3 is interpolated along X too
+      // (Catmull-Rom on 17 nodes), 3e-4 at the stiff end; the nominal table is good to 1e-7.
+      EXPECT_NEAR(a.k_Nm_per_rad, kFactor * b.k_Nm_per_rad, 5e-4 * a.k_Nm_per_rad) << x_r << " " << delta;
+      if (delta != 0.0) {
+        EXPECT_NEAR(a.tau_Nm, kFactor * b.tau_Nm, 5e-4 * std::fabs(a.tau_Nm)) << x_r << " " << delta;
+      }
+    }
+  }
+}
+
+TEST_F(IdentifiedSpringTableTest, SofterLeavesAreTakenAsThinnerForTheStressLimit) {
+  const SpringCorrection softer{0.8, 0.0};
+  EXPECT_DOUBLE_EQ(softer.StressScale(), std::cbrt(0.8));  // thinner leaves: stress x c^(1/3) > x c
+  const SpringTableBuild build = BuildIdentifiedSpringTable(nominal_, softer, "softer");
+  ASSERT_TRUE(build.table) << build.error;
+  const SpringTable soft(build.table->data());
+  const SpringTable nominal(DefaultSpringTableData());
+  for (const double x_r : {0.016, 0.035, 0.0549}) {
+    // The nominal stress per deflection times c^(1/3) reaches sigma_allow later than nominal, by
+    // about c^(-1/3) in the force: never as late as c (E only) would say.
+    EXPECT_GT(soft.DeltaMax(x_r), nominal.DeltaMax(x_r));
+    EXPECT_LT(soft.DeltaMax(x_r), nominal.DeltaMax(x_r) / 0.8);
+  }
+}
+
+TEST_F(IdentifiedSpringTableTest, RefusesAnIdentificationThatDoesNotHold) {
+  // Another config's base parameters: the identified table corrects a spring this config is not.
+  ActuatorConfig thick = config_;
+  thick.spring.thickness_m = 0.00105;
+  const SpringTableFileLoad other = ParseSpringTableFile(id_bytes_, kPath, thick);
+  EXPECT_EQ(other.table, nullptr);
+  EXPECT_NE(other.error.find("identified table: its base (nominal) parameters: config's spring parameters (hash"),
+            std::string::npos) << other.error;
+  EXPECT_NE(other.error.find("first difference: spring.thickness_m"), std::string::npos) << other.error;
+  // An identified origin in a version 1 file, a nominal one in a version 2 file.
+  std::string bytes = id_bytes_;
+  bytes[8] = 1;
+  SealSpringTableFile(&bytes);
+  ExpectRefused(bytes, "trailing bytes");
+  bytes = SpringTableFileBytes(identified_.table->data(), SpringTableOrigin::kIdentified, "x");
+  ExpectRefused(bytes, "origin identified in a version 1 file");
+  bytes = SpringTableFileBytes(identified_.table->data(), SpringTableOrigin::kNominal, "x", &id_);
+  ExpectRefused(bytes, "origin nominal in a version 2 file");
+  // A base hash that is not the base parameters'.
+  SpringTableIdentification id = id_;
+  id.base_params_hash ^= 1;
+  ExpectRefused(SpringTableFileBytes(identified_.table->data(), SpringTableOrigin::kIdentified, "x", &id),
+                "its base parameters' hash does not match them");
+  // Parameters that are not the base ones corrected.
+  id = id_;
+  id.stiffness_factor = 1.07;
+  ExpectRefused(SpringTableFileBytes(identified_.table->data(), SpringTableOrigin::kIdentified, "x", &id),
+                "its E is not the base E times the stiffness factor");
+  id = id_;
+  id.stress_scale = 1.0;
+  ExpectRefused(SpringTableFileBytes(identified_.table->data(), SpringTableOrigin::kIdentified, "x", &id),
+                "identified stress scale 1.000000: must be at least max(c, c^(1/3)) = 1.080000");
+  id = id_;
+  id.stiffness_factor = 2.5;
+  ExpectRefused(SpringTableFileBytes(identified_.table->data(), SpringTableOrigin::kIdentified, "x", &id),
+                "identified stiffness factor 2.500000: allowed 0.500000 to 2.000000");
+  id = id_;
+  id.roller_offset_m = 0.003;
+  ExpectRefused(SpringTableFileBytes(identified_.table->data(), SpringTableOrigin::kIdentified, "x", &id),
+                "identified roller offset 0.003000 m: allowed within +-0.002000 m");
+  // A changed byte of the identification: the checksum.
+  bytes = id_bytes_;
+  bytes[290] = static_cast<char>(bytes[290] ^ 0x01);
+  ExpectRefused(bytes, "its checksum does not match its contents");
+}
+
+TEST_F(IdentifiedSpringTableTest, TheGeneratorRefusesAnImplausibleCorrection) {
+  EXPECT_EQ(kSpringCorrectionFactorMin, kIdentifiedStiffnessFactorMin);  // the generator's and the loader's range
+  EXPECT_EQ(kSpringCorrectionFactorMax, kIdentifiedStiffnessFactorMax);
+  EXPECT_EQ(kSpringCorrectionOffsetMax_m, kIdentifiedRollerOffsetMax_m);
+  const SpringTableBuild big = BuildIdentifiedSpringTable(nominal_, {3.0, 0.0}, "x");
+  EXPECT_EQ(big.table, nullptr);
+  EXPECT_NE(big.error.find("stiffness factor 3.000000: allowed 0.500000 to 2.000000"), std::string::npos) << big.error;
+  const SpringTableBuild far = BuildIdentifiedSpringTable(nominal_, {1.0, 0.0025}, "x");
+  EXPECT_EQ(far.table, nullptr);
+  EXPECT_NE(far.error.find("roller offset 0.002500 m: allowed within +-0.002000 m"), std::string::npos) << far.error;
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 # The control core's unit tests (label unit): one binary per unit.
 foreach(unit gain_schedule setpoint_shaper energy_meter feedback_monitor deflection_limit
              link_load_observer motor1_loop roller_servo roller_target controller_command controller_mode
-             controller_faults controller_submit_table command_limits controller_homing plausibility_monitor)
+             controller_faults controller_submit_table command_limits controller_homing plausibility_monitor
+             stiffness_estimate)
   vsa_add_gtest(${unit}_test SOURCES ${unit}_test.cpp LIBS vsa::control)
 endforeach()
 # Overrides the global operator new/delete: its own binary.

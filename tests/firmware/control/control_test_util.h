@@ -56,6 +56,7 @@ inline ActuatorConfig StillFeedbackConfig(ActuatorConfig config = ActuatorConfig
   config.control.encoder_noise_max_motor2_rad = 1e6;
   config.control.encoder_noise_max_link_rad = 1e6;
   config.control.torque_residual_time_s = 3600.0;
+  config.control.stiffness_time_s = 3600.0;
   return config;
 }
 

@@ -167,8 +167,8 @@ TEST(ControllerConfigTest, TheDefaultConfigIsAccepted) {
 }
 
 TEST(FaultBitTest, BitsHaveNames) {
-  for (std::uint32_t bit = 1; bit <= kFaultReadingAge; bit <<= 1) EXPECT_STRNE(FaultBitName(bit), "unknown") << bit;
-  EXPECT_STREQ(FaultBitName(kFaultReadingAge << 1), "unknown");
+  for (std::uint32_t bit = 1; bit <= kFaultStiffnessMismatch; bit <<= 1) EXPECT_STRNE(FaultBitName(bit), "unknown") << bit;
+  EXPECT_STREQ(FaultBitName(kFaultStiffnessMismatch << 1), "unknown");
 }
 
 TEST(ControllerJamTest, ARollerThatDoesNotFollowItsServoFaultsScrewJamAndDisables) {

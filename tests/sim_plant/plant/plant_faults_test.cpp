@@ -56,6 +56,8 @@ TEST(FaultScheduleTest, RefusesBadLinesNamingTheLineAndWhatIsAllowed) {
       {"drop 1 5 all", "line 1: drop: want KIND FROM_CYCLE UNTIL_CYCLE TARGET VALUE"},
       {"drop 1 5 all nan", "line 1: drop: value must be a finite number, got 'nan'"},
       {"delay 1 5 all 65", "line 1: delay: value is cycles, 0..64"},
+      {"leaf_break 1 0 all 0.5", "line 1: leaf_break: value is the leaves broken, a whole number >= 1"},
+      {"leaf_break 1 0 all 0", "line 1: leaf_break: value is the leaves broken"},
       {"seed 1\nseed 2", "line 2: seed: one line"},
   };
   for (const Row& row : rows) {
@@ -169,6 +171,18 @@ TEST_F(PlantDisturbanceTest, AnImpactAcceleratesTheLinkAsTauOverJ) {
               0.05 * 1e-3 / actuator_.link.inertia_kgm2);
   faults.BeforeStep(2, &dut_);  // over: no torque
   EXPECT_EQ(dut_.disturbance().link_torque_Nm, 0.0);
+}
+
+TEST_F(PlantDisturbanceTest, ABrokenLeafCarriesNothingFromItsCycleOn) {
+  const FaultSchedule s = Parse("leaf_break 3 0 all 1\n");
+  const PlantFaults faults(s);
+  faults.BeforeStep(2, &dut_);
+  EXPECT_EQ(dut_.disturbance().broken_leaves, 0);
+  faults.BeforeStep(3, &dut_);
+  EXPECT_EQ(dut_.disturbance().broken_leaves, 1);
+  EXPECT_EQ(dut_.SpringShare(dut_.state().time_s), 7.0 / 8.0);
+  faults.BeforeStep(1000000, &dut_);  // until 0: for good
+  EXPECT_EQ(dut_.disturbance().broken_leaves, 1);
 }
 
 }  // namespace

@@ -312,6 +312,48 @@ TEST_F(PlantTest, ADeflectedSpringBackDrivesMotor2TowardsTheFreeEnd) {
   EXPECT_GT(dut_->state().x_r_m, 0.035 + 10e-6);
 }
 
+// spring.leaf_break_s / leaf_break_count: from that plant time (n - count) / n of the leaves
+// carry the spring's torque, stiffness and axial force; before it, and with 0 (never), the plant
+// is the unbroken one bit for bit. A leaf_break disturbance (the fault schedule's) does the same.
+TEST_F(PlantTest, ALeafBreaksAtItsTimeAndTheSpringKeepsTheRestOfItsLeaves) {
+  Make();
+  Start(0.035, 0.0, 0.05);
+  Run(0.02);
+  const PlantState unbroken = dut_->state();
+  sim_.spring.leaf_break_s = 0.0105;
+  sim_.spring.leaf_break_count = 1;
+  auto broken = std::make_unique<Plant>(actuator_, sim_, small_);
+  ASSERT_TRUE(broken->Reset(InitialStateConfig{0.035, 0.0, 0.05}).ok());
+  for (int i = 0; i < 10; ++i) broken->Step(1e-3, DriveInput{});
+  Make();
+  Start(0.035, 0.0, 0.05);
+  Run(0.01);
+  EXPECT_EQ(broken->state().q_l_rad, dut_->state().q_l_rad);  // before the break: the same plant, bit for bit
+  EXPECT_EQ(broken->state().tau_spring_Nm, dut_->state().tau_spring_Nm);
+  EXPECT_EQ(broken->SpringShare(0.0104), 1.0);
+  EXPECT_EQ(broken->SpringShare(0.0105), 7.0 / 8.0);
+  for (int i = 0; i < 10; ++i) broken->Step(1e-3, DriveInput{});
+  const PlantState& s = broken->state();
+  const PlantSpringForces truth = small_.Evaluate(s.delta_rad, s.x_r_m);
+  EXPECT_DOUBLE_EQ(s.tau_spring_Nm, 7.0 / 8.0 * truth.tau_Nm);
+  EXPECT_DOUBLE_EQ(s.k_Nm_per_rad, 7.0 / 8.0 * truth.k_Nm_per_rad);
+  EXPECT_DOUBLE_EQ(s.F_ax_N, 7.0 / 8.0 * truth.F_ax_N);
+  EXPECT_DOUBLE_EQ(s.F_leaf_N, truth.F_leaf_N);
+  EXPECT_NE(s.q_l_rad, unbroken.q_l_rad);
+  // 0, the shipped value: never.
+  sim_.spring.leaf_break_s = 0.0;
+  Make();
+  EXPECT_EQ(dut_->SpringShare(1e9), 1.0);
+  // The fault schedule's disturbance, on top of the config's; all leaves broken: nothing left.
+  PlantDisturbance d;
+  d.broken_leaves = 3;
+  dut_->SetDisturbance(d);
+  EXPECT_EQ(dut_->SpringShare(0.0), 5.0 / 8.0);
+  d.broken_leaves = 9;
+  dut_->SetDisturbance(d);
+  EXPECT_EQ(dut_->SpringShare(0.0), 0.0);
+}
+
 TEST_F(PlantTest, ScrewLossesOpposeTheMotion) {
   actuator_.motor1.inertia_kgm2 = kHeld_kgm2;
   actuator_.link.inertia_kgm2 = kHeld_kgm2;

@@ -328,6 +328,11 @@ TEST_F(SpringTruthTest, BadValuesAreRefusedNamingTheKeyAndTheRange) {
                 "must be in [0, 0.002] m");
   ExpectRefused("truth_seed: 0 ", "truth_seed: -1 ", "spring.truth_seed", "must be a number >= 0, got -1");
   ExpectRefused("truth_seed: 0 ", "truth_seed: 1.5 ", "spring.truth_seed", "whole number");
+  ExpectRefused("leaf_break_s: 0.0 ", "leaf_break_s: -1.0 ", "spring.leaf_break_s", "must be a finite number >= 0");
+  ExpectRefused("leaf_break_count: 1 ", "leaf_break_count: 9 ", "spring.leaf_break_count",
+                "must be a whole number in [1, spring.n_leaves");
+  ExpectRefused("leaf_break_count: 1 ", "leaf_break_count: 0 ", "spring.leaf_break_count", "must be an integer >= 1");
+  ExpectRefused("leaf_break_count: 1 ", "leaf_break_count: 1.5 ", "spring.leaf_break_count", "must be an integer >= 1");
 }
 
 TEST_F(SpringTruthTest, AnOffsetThatWouldPushTheRollerOffTheLeafIsRefused) {

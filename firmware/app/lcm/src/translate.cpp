@@ -54,6 +54,7 @@ static_assert(Same(telemetry_t::FAULT_ENCODER_STUCK, kFaultEncoderStuck));
 static_assert(Same(telemetry_t::FAULT_ENCODER_NOISE, kFaultEncoderNoise));
 static_assert(Same(telemetry_t::FAULT_TORQUE_RESIDUAL, kFaultTorqueResidual));
 static_assert(Same(telemetry_t::FAULT_READING_AGE, kFaultReadingAge));
+static_assert(Same(telemetry_t::FAULT_STIFFNESS_MISMATCH, kFaultStiffnessMismatch));
 static_assert(Same(telemetry_t::HOMING_NONE, Int(HomingPhase::kNone)));
 static_assert(Same(telemetry_t::HOMING_APPROACH, Int(HomingPhase::kApproach)));
 static_assert(Same(telemetry_t::HOMING_BACKOFF, Int(HomingPhase::kBackoff)));
@@ -202,6 +203,10 @@ template <typename Sample, typename Message, typename Op> void WalkTelemetry(Sam
   for (int i = 0; i < 3; ++i) op(s.encoder_noise_rad[i], m.encoder_noise_rad[i]);
   op(s.torque_residual_Nm, m.torque_residual_Nm);
   op(s.suspect_shaft, m.suspect_shaft);
+  op(s.stiffness_ratio, m.stiffness_ratio);
+  op(s.stiffness_estimate_Nm_per_rad, m.stiffness_estimate_Nm_per_rad);
+  op(s.stiffness_judged, m.stiffness_judged);
+  op(s.stiffness_check_armed, m.stiffness_check_armed);
   op(l.read_s, m.read_s);
   op(l.compute_s, m.compute_s);
   op(l.compute_max_s, m.compute_max_s);

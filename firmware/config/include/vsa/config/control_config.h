@@ -79,6 +79,11 @@ struct ControlConfig {
   double torque_residual_time_s = 0.01;      ///<   this long: fault torque_residual (encoder_stuck
   double torque_residual_hz = 50.0;          ///<   with a frozen reading); its low-pass
   double encoder_stuck_time_s = 0.01;        ///< a reading unchanged this long counts as frozen
+  double stiffness_min_torque_Nm = 2.0;      ///< the stiffness ratio judged only where |T| >= this
+  double stiffness_ratio_tau_s = 0.05;       ///< its low-pass time constant
+  double stiffness_margin = 0.06;            ///< |ratio - 1| beyond this for stiffness_time_s:
+  double stiffness_time_s = 0.05;            ///<   fault stiffness_mismatch (while armed)
+  int stiffness_check_nominal_table = 0;     ///< 1: armed on the nominal table too; 0: only on an identified one
 
   template <typename V> void Visit(V& v) {
     v.Field("rate_hz", &rate_hz, FieldRule::kPositive);
@@ -129,6 +134,11 @@ struct ControlConfig {
     v.Field("torque_residual_time_s", &torque_residual_time_s, FieldRule::kPositive);
     v.Field("torque_residual_hz", &torque_residual_hz, FieldRule::kPositive);
     v.Field("encoder_stuck_time_s", &encoder_stuck_time_s, FieldRule::kPositive);
+    v.Field("stiffness_min_torque_Nm", &stiffness_min_torque_Nm, FieldRule::kPositive);
+    v.Field("stiffness_ratio_tau_s", &stiffness_ratio_tau_s, FieldRule::kPositive);
+    v.Field("stiffness_margin", &stiffness_margin, FieldRule::kPositive);
+    v.Field("stiffness_time_s", &stiffness_time_s, FieldRule::kPositive);
+    v.Field("stiffness_check_nominal_table", &stiffness_check_nominal_table, FieldRule::kNonNegative);
   }
 };
 

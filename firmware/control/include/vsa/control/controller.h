@@ -66,6 +66,11 @@ class Controller {
   /// Whether Feedback::utime keeps the pace of the periods passed in (Hal::ReadingsKeepLoopPace):
   /// without it the reading age is not judged (docs/design.md, Plausibility). Default true.
   void SetReadingClockComparable(bool comparable) { plausibility_.SetReadingClockComparable(comparable); }
+  /// Whether the spring table was identified on this actuator's spring (a table file of origin
+  /// identified) rather than tabulated from the config's nominal spring: stiffness_mismatch is
+  /// armed on an identified table, or where control.stiffness_check_nominal_table trusts the
+  /// nominal one (docs/design.md, Plausibility). Default false (nominal). Any time.
+  void SetSpringTableIdentified(bool identified);
 
   const ControllerStatus& status() const { return status_; }
   /// False when the config was refused at construction (status().faults has kFaultConfig).

@@ -21,6 +21,12 @@
 //                    stuck_time_s then (a frozen encoder makes the model's T wrong, and nothing else
 //                    shows it: against a wall the link stands still too, but motor 1's torque
 //                    then matches T)
+//   stiffness ratio  the spring's torque motor 1's equation says, J dv/dt + b v - tau_m1 (low-passed
+//                    as the residual), over the table's T (likewise), where |T| (low-passed) is at
+//                    least stiffness_min_torque_Nm; that ratio low-passed with stiffness_tau_s:
+//                    ratio() (1 after Restart, held while not judged). Armed (the table identified,
+//                    or its nominal spring trusted), |ratio - 1| beyond stiffness_margin for
+//                    stiffness_time_s (counted while judged only): kFaultStiffnessMismatch
 
 #include <cstdint>
 
@@ -39,6 +45,10 @@ struct PlausibilityLimits {
   double stuck_time_s = 0.01;
   double motor1_inertia_kgm2 = 0.0;
   double motor1_damping_Nms_per_rad = 0.0;
+  double stiffness_min_torque_Nm = 2.0;  ///< the ratio judged only where |T| is at least this
+  double stiffness_tau_s = 0.05;         ///< the ratio's low-pass time constant
+  double stiffness_margin = 0.06;        ///< |ratio - 1| beyond this ...
+  double stiffness_time_s = 0.05;        ///< ... this long (while judged): kFaultStiffnessMismatch
 };
 
 /// One cycle's inputs. Shafts in the order motor1, motor2, link (Feedback's).
@@ -51,6 +61,7 @@ struct PlausibilityInput {
   double motor1_torque_Nm = 0.0; ///< what motor 1's drive reports it applies
   double tau_spring_Nm = 0.0;    ///< the model's T(delta, x_r)
   bool judge_torque = false;     ///< the model's T is meant (homed, zeroed, drives in closed loop)
+  bool stiffness_armed = false;  ///< the table is meant to be the spring (identified, or trusted nominal)
 };
 
 class PlausibilityMonitor {
@@ -73,6 +84,10 @@ class PlausibilityMonitor {
   double age_excess_s() const { return age_excess_s_; }
   double noise_rms_rad(int shaft) const { return noise_rms_rad_[shaft]; }
   double residual_Nm() const { return residual_Nm_; }
+  /// The spring's measured over its modelled torque (low-passed): 1 until judged, held while not.
+  double stiffness_ratio() const { return ratio_; }
+  /// Whether the ratio was judged this cycle (|T| large enough, motor 1's equation meant).
+  bool stiffness_judged() const { return ratio_judged_; }
   /// The shaft a stuck or noise fault was raised for: 0 motor1, 1 motor2, 2 link; -1 none yet.
   int suspect_shaft() const { return suspect_; }
 
@@ -80,11 +95,13 @@ class PlausibilityMonitor {
   std::uint32_t CheckAge(const PlausibilityInput& in);
   std::uint32_t CheckNoise(const PlausibilityInput& in);
   std::uint32_t CheckTorque(const PlausibilityInput& in);
+  std::uint32_t CheckStiffness(const PlausibilityInput& in, double measured_Nm, double model_Nm);
 
   PlausibilityLimits limits_;
   double noise_alpha_;     // the mean square's weight per period (over the nominal period: no exp a cycle)
   double residual_alpha_;  // the residual's low-pass, likewise
   double inertia_per_period_;  // J_m1 / period
+  double ratio_alpha_;         // the stiffness ratio's low-pass, likewise
   bool clock_comparable_ = true;
   bool last_fresh_ = false;
   double clock_s_ = 0.0;
@@ -105,6 +122,11 @@ class PlausibilityMonitor {
   double last_spring_ = 0.0;
   double residual_Nm_ = 0.0;
   double residual_over_s_ = 0.0;
+  double measured_lp_Nm_ = 0.0;  // the spring's torque from motor 1's equation, low-passed
+  double model_lp_Nm_ = 0.0;     // the table's T, through the same low-pass
+  double ratio_ = 1.0;
+  bool ratio_judged_ = false;
+  double ratio_over_s_ = 0.0;
   int suspect_ = -1;
 };
 

@@ -26,6 +26,7 @@ enum FaultBit : std::uint32_t {
   kFaultEncoderNoise = 1u << 12,    ///< an encoder's innovation against its velocity above its bound
   kFaultTorqueResidual = 1u << 13,  ///< motor 1's reported torque off what its equation with T needs
   kFaultReadingAge = 1u << 14,      ///< fresh readings older than usual for control.reading_age_time_s
+  kFaultStiffnessMismatch = 1u << 15,  ///< the spring's torque off its table's by a ratio (a broken leaf)
 };
 /// "feedback_timeout", "drive", ... for one bit; "unknown" otherwise.
 const char* FaultBitName(std::uint32_t bit);
@@ -94,6 +95,12 @@ struct ControllerStatus {
   double encoder_noise_rad[3] = {0.0, 0.0, 0.0};  ///< rms innovation: motor1, motor2, link
   double torque_residual_Nm = 0.0;        ///< motor 1's equation's residual (low-passed)
   std::int32_t suspect_shaft = -1;        ///< encoder_stuck / encoder_noise: 0 motor1, 1 motor2, 2 link
+  // The online stiffness (PlausibilityMonitor): the spring's torque from motor 1's equation over
+  // the table's T, low-passed; judged only where |T| >= control.stiffness_min_torque_Nm.
+  double stiffness_ratio = 1.0;           ///< measured / table (1 until judged, held while not)
+  double stiffness_estimate_Nm_per_rad = 0.0;  ///< stiffness_ratio * k_Nm_per_rad
+  bool stiffness_judged = false;          ///< the ratio was judged this cycle
+  bool stiffness_check_armed = false;     ///< stiffness_mismatch can latch (table identified, or trusted)
 
   /// Every field once, in declaration order: `v.Field("name", &member)`. One list for every
   /// walker: the LCM telemetry translators (firmware/app/lcm), the tests that check each field
@@ -162,6 +169,10 @@ struct ControllerStatus {
     v.Field("encoder_noise_rad", &encoder_noise_rad);
     v.Field("torque_residual_Nm", &torque_residual_Nm);
     v.Field("suspect_shaft", &suspect_shaft);
+    v.Field("stiffness_ratio", &stiffness_ratio);
+    v.Field("stiffness_estimate_Nm_per_rad", &stiffness_estimate_Nm_per_rad);
+    v.Field("stiffness_judged", &stiffness_judged);
+    v.Field("stiffness_check_armed", &stiffness_check_armed);
   }
 };
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,6 +20,27 @@ struct SpringTableGrid {
 
 class SpringTableStorage;
 
+/// A correction of the nominal spring fitted on the actuator (vsa calibrate spring): the truth is
+/// T(delta, x_r) = c T_nominal(delta, x_r + o), k likewise (docs/calibration-spring.md).
+struct SpringCorrection {
+  double stiffness_factor = 1.0;  ///< c: the leaves' E h^3 over the nominal (their mean)
+  double roller_offset_m = 0.0;   ///< o: the rollers stand at x_r + o
+  /// How much more root stress per deflection the real leaves may have than the model with E
+  /// scaled by c: c for a stiffer modulus, c^(1/3) for thicker leaves (sigma ~ E h y); the larger.
+  double StressScale() const {
+    const double third = std::cbrt(stiffness_factor);
+    return stiffness_factor > third ? stiffness_factor : third;
+  }
+};
+/// The range a correction is accepted in (the generator, the loader).
+inline constexpr double kSpringCorrectionFactorMin = 0.5;
+inline constexpr double kSpringCorrectionFactorMax = 2.0;
+inline constexpr double kSpringCorrectionOffsetMax_m = 0.002;
+
+/// The parameters an identified table carries: E scaled by c, sigma_allow by c / StressScale()
+/// (so that the allowed deflection never exceeds what leaves of either kind allow).
+SpringParams CorrectedSpringParams(const SpringParams& nominal, const SpringCorrection& correction);
+
 /// The table, or why there is none.
 struct SpringTableBuild {
   std::unique_ptr<SpringTableStorage> table;
@@ -30,6 +52,12 @@ struct SpringTableBuild {
 /// at x_r_max), a deflection limit past 90 deg, or grids below 2 nodes along w or 4 along X, S.
 SpringTableBuild BuildSpringTable(const SpringParams& params, const std::string& source,
                                   const SpringTableGrid& grid = {});
+/// The table of the corrected spring: its parameters CorrectedSpringParams(nominal, correction),
+/// its values the elastica of those at x_r + o at each node x_r (T and k equal to the truth's
+/// there), delta_max where the real leaves reach the stress limit. The identity correction gives
+/// BuildSpringTable(nominal) bit for bit. Refuses c outside [0.5, 2] and |o| over 2 mm.
+SpringTableBuild BuildIdentifiedSpringTable(const SpringParams& nominal, const SpringCorrection& correction,
+                                            const std::string& source, const SpringTableGrid& grid = {});
 
 /// A table built at run time (generator, tests): owns its arrays; data() is what SpringTable reads.
 /// Neither copied nor moved, so data()'s pointers stay valid for its lifetime.
@@ -42,8 +70,8 @@ class SpringTableStorage {
   const SpringTableData& data() const { return data_; }
 
  private:
-  friend SpringTableBuild BuildSpringTable(const SpringParams&, const std::string&,
-                                           const SpringTableGrid&);
+  friend SpringTableBuild BuildIdentifiedSpringTable(const SpringParams&, const SpringCorrection&,
+                                                     const std::string&, const SpringTableGrid&);
   std::string source_;
   std::vector<double> ratios_;
   std::vector<double> X_per_delta_max_;

@@ -48,6 +48,7 @@ struct PlantState {
 struct PlantDisturbance {
   double link_torque_Nm = 0.0;  ///< an impact: added to the environment's torque on the link
   bool screw_jammed = false;    ///< the ball screw seized: motor 2's shaft held where it was
+  int broken_leaves = 0;        ///< leaves broken (carry nothing), besides spring.leaf_break_*'s
 };
 
 /// The simulated actuator. Step() integrates Eq. (1) with fixed-step RK4:
@@ -111,6 +112,9 @@ class Plant {
   const PlantSpring& spring() const { return spring_; }
   /// Nominal substep length, 1 / substep_hz.
   double substep_s() const { return 1.0 / substep_hz_; }
+  /// The share of the spring's torque the unbroken leaves carry at plant time t_s: 1 until a
+  /// leaf breaks (spring.leaf_break_s, or a leaf_break fault), then (n - broken) / n, at least 0.
+  double SpringShare(double t_s) const;
 
  private:
   using Vector6 = Eigen::Matrix<double, 6, 1>;
@@ -137,6 +141,9 @@ class Plant {
   double roller_stop_N_per_m_, roller_stop_Ns_per_m_, link_stop_Nm_per_rad_, link_stop_Nms_per_rad_;
   double substep_hz_;
   double torque_constant_Nm_per_A_[2];
+  int n_leaves_;
+  double leaf_break_s_;     // 0: never
+  int leaf_break_count_;
 
   TorqueDrive& mutable_drive(int motor);
   TorqueDrive drive1_, drive2_;

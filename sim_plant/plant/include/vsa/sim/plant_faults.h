@@ -33,8 +33,9 @@ enum class FaultKind : std::uint8_t {
   kAxisError,         ///< the target drive raises axis error bits value (once, at the start)
   kRefuseClosedLoop,  ///< the target drive refuses closed loop (a persistent error value) for the window
   kBusOff,            ///< the bus is gone for the window (every node silent, bus error), then back
+  kLeafBreak,         ///< value leaves (a whole number >= 1) carry nothing from its start (for the window)
 };
-inline constexpr int kFaultKinds = 13;
+inline constexpr int kFaultKinds = 14;
 
 /// The kind's name ("death", "stuck_encoder", ...); "?" out of range.
 const char* FaultKindName(FaultKind kind);

@@ -134,6 +134,9 @@ struct SpringSimConfig {
                                   ///< this (uniform, relative); in [0, 1)
   double truth_roller_offset_m = 0.0;  ///< where the rollers stand relative to where the screw
                                        ///< says: drawn uniform in +- this; in [0, 2 mm]
+  double leaf_break_s = 0.0;      ///< plant time after Reset() at which leaves break; 0: never
+  int leaf_break_count = 1;       ///< how many then carry nothing: T, k, F_ax scale by (n - this) / n;
+                                  ///< in [1, actuator spring.n_leaves]
 
   template <typename V> void Visit(V& v) {
     v.Field("model", &model, FieldRule::kCount);
@@ -145,6 +148,8 @@ struct SpringSimConfig {
     v.Field("truth_eh3_spread", &truth_eh3_spread, FieldRule::kAny);
     v.Field("truth_leaf_spread", &truth_leaf_spread, FieldRule::kAny);
     v.Field("truth_roller_offset_m", &truth_roller_offset_m, FieldRule::kAny);
+    v.Field("leaf_break_s", &leaf_break_s, FieldRule::kAny);
+    v.Field("leaf_break_count", &leaf_break_count, FieldRule::kCount);
   }
 };
 
