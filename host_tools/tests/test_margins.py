@@ -29,7 +29,7 @@ def test_the_script_is_the_seeds_and_stays_inside_the_run():
 
 def test_the_ratios_are_each_residual_over_its_threshold_and_an_unjudged_shaft_is_skipped():
     control = yaml.safe_load(DEFAULT_CONFIG.read_text())["control"]
-    sample = SimpleNamespace(faults=0, reading_age_s=0.5 * control["reading_age_max_s"],
+    sample = SimpleNamespace(faults=0, stiffness_check_armed=1, reading_age_s=0.5 * control["reading_age_max_s"],
                              encoder_noise_rad=[0.25 * control["encoder_noise_max_motor1_rad"], 1.0, 0.0],
                              torque_residual_Nm=-0.5, tau_spring_Nm=5.0, stiffness_ratio=0.97, stiffness_judged=True)
     unjudged = SimpleNamespace(**{**sample.__dict__, "stiffness_ratio": 0.5, "stiffness_judged": False})
@@ -57,6 +57,7 @@ def test_a_short_soak_ends_without_a_fault_and_under_every_threshold(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
     r = json.loads(done.stdout.strip().splitlines()[-1])
     assert r["faults"] == [] and r["first_fault_s"] is None
+    assert r["stiffness_check_armed"]  # the plant's nominal spring: the session trusts the nominal table
     assert r["samples"] >= 0.9 * 30 * 200  # 200 Hz telemetry over the 30 s
     judged = {k: v for k, v in r["residuals"].items() if v["judged"]}
     assert {"encoder_noise_motor1", "encoder_noise_link", "torque_residual", "stiffness_ratio"} <= set(judged)

@@ -2,7 +2,8 @@
 """vsa margins: a long run of mixed, seeded motion against the simulated plant, and what it left of
 each plausibility threshold (docs/design.md, Plausibility: zero false alarms, and by how much).
 
-    vsa margins [--minutes 10] [--seed 1] [--config A.yaml] [--sim-config S.yaml] [--out DIR] [--json]
+    vsa margins [--minutes 10] [--seed 1] [--config A.yaml] [--sim-config S.yaml] [--spring-table FILE]
+                [--out DIR] [--json]
 
 One lockstep session (deterministic: the same seed, the same run) drives a script drawn from the
 seed: free moves across the link's range at stiffnesses across the travel, contact with a wall and
@@ -71,11 +72,13 @@ class SoakReport:
     samples: int = 0
     faults: list = field(default_factory=list)
     first_fault_s: float | None = None
+    stiffness_check_armed: bool = False
     residuals: list = field(default_factory=list)
 
     def as_dict(self) -> dict:
         return {"seed": self.seed, "duration_s": self.duration_s, "steps": self.steps, "samples": self.samples,
                 "faults": self.faults, "first_fault_s": self.first_fault_s,
+                "stiffness_check_armed": self.stiffness_check_armed,
                 "residuals": {r.name: {"peak_ratio": r.peak_ratio, "margin": r.margin, "at_s": r.at_s,
                                        "judged": r.judged, "threshold": r.threshold} for r in self.residuals}}
 
@@ -157,6 +160,7 @@ def evaluate(messages, control: dict, time_of, report: SoakReport) -> None:
         if m.faults and report.first_fault_s is None:
             report.first_fault_s = t_s
         seen |= m.faults
+        report.stiffness_check_armed |= bool(m.stiffness_check_armed)
         for r, ratio in zip(residuals, ratios):
             if r.judged:
                 r.see(ratio(m), t_s)
@@ -184,7 +188,8 @@ def run_soak(options: SessionOptions, seed: int, duration_s: float) -> SoakRepor
 
 def format_report(r: SoakReport) -> str:
     lines = [f"margins: {r.duration_s:g} s of seed {r.seed} ({r.steps} commands, {r.samples} telemetry samples): "
-             + ("no fault" if not r.faults else f"FAULTS {', '.join(r.faults)} (first at {r.first_fault_s:.3f} s)"),
+             + ("no fault" if not r.faults else f"FAULTS {', '.join(r.faults)} (first at {r.first_fault_s:.3f} s)")
+             + ("; the stiffness check armed" if r.stiffness_check_armed else "; the stiffness check not armed"),
              f"  {'residual':24s} {'peak/threshold':>14s} {'margin':>8s} {'at [s]':>9s}  threshold"]
     for x in r.residuals:
         if not x.judged:
@@ -199,6 +204,8 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--seed", type=int, default=1, help="draws the script (an integer; default 1)")
     ap.add_argument("--config", type=Path, default=DEFAULT_CONFIG, metavar="A.yaml", help="actuator config")
     ap.add_argument("--sim-config", type=Path, default=SIM_CONFIG, metavar="S.yaml", help="plant sim config")
+    ap.add_argument("--spring-table", type=Path, default=None, metavar="FILE",
+                    help="the firmware runs this spring table file (an identified one arms the stiffness check)")
     ap.add_argument("--telemetry-hz", type=float, default=200.0, help="telemetry rate the residuals are sampled at")
     ap.add_argument("--out", type=Path, default=Path("margins-out"), help="the session's logs go under OUT/logs")
     ap.add_argument("--json", action="store_true", help="one JSON object instead of the table")
@@ -208,14 +215,15 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace, ap: argparse.ArgumentParser, argv: list[str]) -> int:
     if not (args.minutes > 0 and math.isfinite(args.minutes)):
         ap.error(f"--minutes {args.minutes}: must be a number > 0")
-    for name in ("config", "sim_config"):
-        if not getattr(args, name).is_file():
+    for name in ("config", "sim_config", "spring_table"):
+        if getattr(args, name) is not None and not getattr(args, name).is_file():
             ap.error(f"--{name.replace('_', '-')} {getattr(args, name)}: no such file")
     private = not args.no_netns
     if private:
         netns.ensure_private(["-m", "vsa_host.margins", *argv])
     options = SessionOptions(clock="lockstep", config=args.config, sim_config=args.sim_config,
-                             private_netns=private, log_dir=args.out / "logs", telemetry_rate_hz=args.telemetry_hz)
+                             private_netns=private, log_dir=args.out / "logs", telemetry_rate_hz=args.telemetry_hz,
+                             firmware_args=["--spring-table", str(args.spring_table)] if args.spring_table else [])
     try:
         report = run_soak(options, args.seed, args.minutes * 60.0)
     except (SessionError, ValueError) as e:
