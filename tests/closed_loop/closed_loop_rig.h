@@ -46,10 +46,12 @@ class ClosedLoopRig {
  public:
   static constexpr double kDt_s = 0.001;
 
+  /// `table`: the controller's spring table (default the compiled-in one); it must outlive the rig.
   explicit ClosedLoopRig(const ActuatorConfig& actuator = DefaultActuator(),
-                         const sim::PlantSimConfig& sim = NoisySimConfig())
+                         const sim::PlantSimConfig& sim = NoisySimConfig(),
+                         const SpringTableData& table = DefaultSpringTableData())
       : actuator_(actuator), sim_(sim), truth_(MakeTruth()), plant_(actuator_, sim_, *truth_),
-        table_(DefaultSpringTableData()), dut_(actuator_, table_) {
+        table_(table), dut_(actuator_, table_) {
     feedback_ = sim::ToFeedback(plant_.Sense());
   }
 
