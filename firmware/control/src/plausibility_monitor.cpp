@@ -38,10 +38,17 @@ void PlausibilityMonitor::Restart() {
   ratio_judged_ = false;
   ratio_over_s_ = 0.0;
   suspect_ = -1;
+  holdoff_s_ = 0.0;
 }
 
 std::uint32_t PlausibilityMonitor::Update(const PlausibilityInput& in) {
   clock_s_ += in.period_s;
+  const double max_gap_s = 1.5 * limits_.period_s;
+  if (in.period_s > kStallPeriods * limits_.period_s) {
+    holdoff_s_ = kStallHoldoff_s;
+  } else if (holdoff_s_ > 0.0) {
+    holdoff_s_ = std::max(0.0, holdoff_s_ - in.period_s);
+  }
   const bool was_fresh = last_fresh_;
   last_fresh_ = in.fresh;
   ratio_judged_ = false;
@@ -54,15 +61,21 @@ std::uint32_t PlausibilityMonitor::Update(const PlausibilityInput& in) {
   // its first sample) must not set the baseline of the reading age.
   std::uint32_t faults = have_reading_ && clock_comparable_ ? CheckAge(in) : 0u;
   const double gap_s = in.utime > last_utime_ ? static_cast<double>(in.utime - last_utime_) * 1e-6 : 0.0;
-  const double max_gap_s = 1.5 * limits_.period_s;
   const bool consecutive = have_reading_ && was_fresh && in.period_s <= max_gap_s &&
                            (!clock_comparable_ || gap_s <= max_gap_s);
+  const bool after_stall = holdoff_s_ > 0.0;
   if (have_reading_) {
     for (int i = 0; i < 3; ++i) unchanged_s_[i] = in.q_rad[i] == last_q_[i] ? unchanged_s_[i] + in.period_s : 0.0;
   }
-  if (consecutive) faults |= CheckNoise(in);
+  if (consecutive && !after_stall) faults |= CheckNoise(in);
   if (!consecutive) torque_primed_ = false;  // the next pair starts the residual's difference again
-  faults |= CheckTorque(in);
+  if (after_stall) {
+    PlausibilityInput held = in;
+    held.judge_torque = false;  // its windows start again once the hold-off is over
+    faults |= CheckTorque(held);
+  } else {
+    faults |= CheckTorque(in);
+  }
   have_reading_ = true;
   last_utime_ = in.utime;
   for (int i = 0; i < 3; ++i) {

@@ -197,5 +197,42 @@ TEST(PlausibilityMonitorTest, AGapBetweenReadingsIsNotDifferencedAndRestartForge
   EXPECT_EQ(m.suspect_shaft(), -1);
 }
 
+TEST(PlausibilityMonitorTest, AfterAStallTheSensorsAreNotJudgedForTheHoldOffALateWakeUpIsNoStall) {
+  const PlausibilityLimits limits = Limits();
+  const Motion motion(limits);
+  std::mt19937 gen(4);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  auto noisy = [&](int, PlausibilityInput& in) { in.q_rad[0] += noise(gen); };
+  std::uint32_t seen = 0;
+  const int holdoff = static_cast<int>(PlausibilityMonitor::kStallHoldoff_s / kDt_s);
+  {
+    // A 200 ms stall (one cycle that long), then readings that look noisy (a motor left unheld):
+    // nothing judged for the hold-off, then judged again. The readings' time as on CAN (not the
+    // loop's: no reading age, which a stall's readings would not show anyway).
+    PlausibilityMonitor m(limits);
+    m.SetReadingClockComparable(false);
+    ASSERT_EQ(CyclesToFault(m, motion, 0, 300, [](int, PlausibilityInput&) {}, &seen), -1);
+    PlausibilityInput stall = motion.At(300);
+    stall.period_s = 0.2;
+    ASSERT_EQ(m.Update(stall), 0u);
+    EXPECT_EQ(CyclesToFault(m, motion, 301, holdoff - 2, noisy, &seen), -1);
+    const int cycles = CyclesToFault(m, motion, 301 + holdoff, 100, noisy, &seen);
+    EXPECT_EQ(seen, static_cast<std::uint32_t>(kFaultEncoderNoise));
+    EXPECT_GE(cycles, 0);
+    EXPECT_LE(cycles, 20);
+  }
+  // A wake-up 5 periods late is no stall: the noise is judged at once.
+  PlausibilityMonitor m(limits);
+  m.SetReadingClockComparable(false);
+  ASSERT_EQ(CyclesToFault(m, motion, 0, 300, [](int, PlausibilityInput&) {}, &seen), -1);
+  PlausibilityInput late = motion.At(300);
+  late.period_s = 5 * kDt_s;
+  ASSERT_EQ(m.Update(late), 0u);
+  const int cycles = CyclesToFault(m, motion, 301, 100, noisy, &seen);
+  EXPECT_EQ(seen, static_cast<std::uint32_t>(kFaultEncoderNoise));
+  EXPECT_GE(cycles, 0);
+  EXPECT_LE(cycles, 20);
+}
+
 }  // namespace
 }  // namespace vsa

@@ -69,6 +69,15 @@ class PlausibilityMonitor {
   /// How fast the reading-age baseline follows an offset that grows [s per s]: a clock that drifts
   /// or a simulated plant that dropped periods is not a late reading; a delay is (it comes at once).
   static constexpr double kAgeBaselineCreep = 0.001;
+  /// After a stall (a cycle longer than kStallPeriods nominal ones: the loop did not run; a late
+  /// wake-up of a few periods, common on a loaded machine, is not one) the drives were left alone
+  /// for that long: a drive's watchdog may have tripped and idled its motor, whose
+  /// error comes with the drive's next heartbeat (ODrive's: 100 ms), and an unheld motor moves as
+  /// the spring pushes it. What the sensors say then is the stall's consequence, not a sensor's
+  /// fault: the encoder innovation, the torque residual and the stiffness ratio are not judged for
+  /// this long after one (the reading age is: a late reading is what it measures).
+  static constexpr double kStallHoldoff_s = 0.3;
+  static constexpr double kStallPeriods = 10.0;
 
   explicit PlausibilityMonitor(const PlausibilityLimits& limits);
 
@@ -128,6 +137,7 @@ class PlausibilityMonitor {
   bool ratio_judged_ = false;
   double ratio_over_s_ = 0.0;
   int suspect_ = -1;
+  double holdoff_s_ = 0.0;  // left of kStallHoldoff_s after a stalled cycle
 };
 
 }  // namespace vsa
