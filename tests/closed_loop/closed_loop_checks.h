@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 
-// The procedures of the stiffness step test (stiffness_change_test.cpp: ChangeTime) and of the
-// latency grid (latency_grid_test.cpp: RunCell, ExpectStableAndSettled) on a rig the caller
-// builds, so that another rig (another plant's truth, another table: perturbed_spring_test.cpp)
-// runs the same checks. The same steps, records and bounds as those files; settle time and
-// overshoot from step_metrics.h.
+// The procedures of the stiffness step test (stiffness_change_test.cpp) and of the latency grid
+// (latency_grid_test.cpp) on a rig the caller builds, so that another rig (another plant's truth,
+// another table: perturbed_spring_test.cpp) runs the same checks with the same steps, records and
+// bounds; settle time and overshoot from step_metrics.h.
 
 #include <gtest/gtest.h>
 

@@ -14,67 +14,26 @@
 #include <tuple>
 #include <vector>
 
+#include "closed_loop_checks.h"
 #include "closed_loop_rig.h"
-#include "step_metrics.h"
 
 namespace vsa {
 namespace {
 
-constexpr double kStep_rad = 0.5;
-constexpr double kRecord_s = 1.2;
-
-struct Cell {
-  double plant_latency_s;
-  double design_latency_s;
-  double k_Nm_per_rad;
-};
-
-struct CellResult {
-  double settle_s = -1.0;
-  double overshoot = 0.0;        // of the step
-  double late_error_rad = 0.0;   // largest |q_l - target| over the record's last 0.4 s
-  double peak_torque_Nm = 0.0;   // largest |motor 1 torque| after the command
-  double k_Nm_per_rad = 0.0;
-  std::uint32_t faults = 0;
-};
+using Cell = testing::LatencyCell;
+using CellResult = testing::LatencyCellResult;
+using testing::ExpectStableAndSettled;
 
 CellResult RunCell(const Cell& cell, bool expect_clean = true) {
   ActuatorConfig actuator = testing::DefaultActuator();
-  actuator.control.motor1_feedback_latency_s = cell.design_latency_s;
-  // The plant's sensors start by repeating their first sample for the latency: no timeout for that.
-  actuator.control.feedback_timeout_s = 0.01;
+  sim::PlantSimConfig sim = testing::NoisySimConfig();
+  testing::ConfigureLatencyCell(cell, &actuator, &sim);
   // A design that rings at motor 1's torque limit from the start (the unaware one): its sampled
   // equation no longer holds the spring's torque (bang-bang torques within a period), so the
   // stiffness ratio drifts and stiffness_mismatch would latch before the step this test is about.
   if (!expect_clean) actuator.control.stiffness_check_nominal_table = 0;
-  sim::PlantSimConfig sim = testing::NoisySimConfig();
-  sim.sensors.feedback_latency_s = cell.plant_latency_s;
   testing::ClosedLoopRig rig(actuator, sim);
-  CellResult r;
-  EXPECT_TRUE(rig.dut_.config_ok());
-  rig.Cycle();
-  const double k = std::clamp(cell.k_Nm_per_rad, rig.status().k_lo_Nm_per_rad, rig.status().k_hi_Nm_per_rad);
-  rig.EnableAt(k);
-  rig.Run(0.3);  // the latency's ring filled, the roller there
-  const double start = rig.truth().q_l_rad;
-  const CommandReason why = rig.Position(kStep_rad, k);
-  // A ringing link narrows what the deflection allows: then the stiffness is clamped, as any would be.
-  EXPECT_TRUE(why == CommandReason::kAccepted || (why == CommandReason::kStiffnessOutOfRange && !expect_clean))
-      << CommandReasonName(why);
-  std::vector<double> t, q;
-  const int n = testing::ClosedLoopRig::Cycles(kRecord_s);
-  for (int i = 1; i <= n; ++i) {
-    const MotorCommand c = rig.Tick();
-    t.push_back(i * testing::ClosedLoopRig::kDt_s);
-    q.push_back(rig.truth().q_l_rad);
-    r.peak_torque_Nm = std::fmax(r.peak_torque_Nm, std::fabs(c.motor1_torque_Nm));
-    if (t.back() > kRecord_s - 0.4) r.late_error_rad = std::fmax(r.late_error_rad, std::fabs(q.back() - kStep_rad));
-  }
-  r.settle_s = testing::SettleTime(t, q, start, kStep_rad, 0.02);
-  r.overshoot = testing::Overshoot(q, start, kStep_rad);
-  r.k_Nm_per_rad = rig.status().k_Nm_per_rad;
-  r.faults = rig.status().faults;
-  return r;
+  return testing::RunLatencyStep(rig, cell.k_Nm_per_rad, expect_clean);
 }
 
 void Print(const Cell& cell, const CellResult& r) {
@@ -84,13 +43,6 @@ void Print(const Cell& cell, const CellResult& r) {
               100.0 * r.overshoot, r.late_error_rad * 1e3, r.peak_torque_Nm, r.faults);
 }
 
-void ExpectStableAndSettled(const CellResult& r) {
-  EXPECT_EQ(r.faults, 0u);
-  EXPECT_GT(r.settle_s, 0.0) << "never settled (or unstable)";
-  EXPECT_LE(r.settle_s, 0.35);
-  EXPECT_LE(r.overshoot, 0.02);
-  EXPECT_LT(r.late_error_rad, 0.02 * kStep_rad);  // still inside the band at the end: no growing oscillation
-}
 
 class LatencyGridTest : public ::testing::TestWithParam<std::tuple<double, double>> {};
 

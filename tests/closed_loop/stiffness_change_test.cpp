@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "closed_loop_checks.h"
 #include "closed_loop_rig.h"
 
 namespace vsa {
@@ -15,16 +16,7 @@ class StiffnessChangeTest : public ::testing::Test {
  protected:
   // Seconds from the command until the plant's true stiffness is within 2 % of the target.
   static double ChangeTime(testing::ClosedLoopRig& rig, double from_k, double to_k) {
-    rig.EnableAt(from_k);
-    rig.Position(0.0, to_k);
-    const double target = rig.status().k_hi_Nm_per_rad < to_k ? rig.status().k_hi_Nm_per_rad
-                          : rig.status().k_lo_Nm_per_rad > to_k ? rig.status().k_lo_Nm_per_rad
-                                                                 : to_k;
-    for (int i = 1; i <= testing::ClosedLoopRig::Cycles(2.0); ++i) {
-      rig.Tick();
-      if (std::fabs(rig.truth().k_Nm_per_rad - target) <= 0.02 * target) return i * testing::ClosedLoopRig::kDt_s;
-    }
-    return -1.0;
+    return testing::StiffnessChangeTime(rig, from_k, to_k);
   }
 };
 
