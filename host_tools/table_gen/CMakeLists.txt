@@ -14,10 +14,3 @@ target_link_libraries(vsa_table_gen PRIVATE vsa::spring_table_builder vsa::sprin
                                             CLI11::CLI11 vsa::warnings)
 target_link_libraries(vsa_table_gen PRIVATE vsa::elastica)  # --eval: the elastica at given points
 
-# vsa_table_error: a table file (an identified one among them) against the plant's spring truth
-# (host_tools/vsa spring error --table FILE).
-find_package(nlohmann_json 3 REQUIRED)
-add_executable(vsa_table_error src/table_error_main.cpp)
-target_link_libraries(vsa_table_error PRIVATE vsa::spring_error_report vsa::plant_config vsa::spring_table_file
-                                              vsa::config_yaml CLI11::CLI11 nlohmann_json::nlohmann_json
-                                              vsa::warnings)

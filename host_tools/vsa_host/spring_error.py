@@ -10,7 +10,7 @@ the max and RMS relative error of T and of k, table / truth - 1, and where the m
 |T| exceeds 0.1 % of the largest torque: at delta = 0 both are 0). The numbers come from
 vsa_spring_error (sim_plant/plant/spring_error), which this runs. --table FILE measures a table
 file instead (an identified one from vsa calibrate spring; loaded with the firmware's checks
-against --config), with vsa_table_error (host_tools/table_gen).
+against --config).
 """
 from __future__ import annotations
 
@@ -26,7 +26,6 @@ _log = log.get("spring")
 
 SIM_CONFIG = ROOT / "config" / "sim_plant.yaml"
 PROGRAM = "sim_plant/plant/spring_error/vsa_spring_error"
-TABLE_PROGRAM = "host_tools/table_gen/vsa_table_error"
 
 
 def add_arguments(ap: argparse.ArgumentParser) -> None:
@@ -61,7 +60,7 @@ def run(args: argparse.Namespace, ap: argparse.ArgumentParser, argv: list[str]) 
             _log.error(f"{option} {n}: must be at least 2")
             return 2
     try:
-        program = binary(PROGRAM if args.table is None else TABLE_PROGRAM)
+        program = binary(PROGRAM)
     except FileNotFoundError as e:
         _log.error(e)
         return 2
@@ -73,7 +72,7 @@ def run(args: argparse.Namespace, ap: argparse.ArgumentParser, argv: list[str]) 
         cmd.append("--json")
     done = subprocess.run(cmd, capture_output=True, text=True)
     sys.stdout.write(done.stdout)
-    message = done.stderr.strip().removeprefix("vsa_spring_error: error: ").removeprefix("vsa_table_error: error: ")
+    message = done.stderr.strip().removeprefix("vsa_spring_error: error: ")
     if message:
         _log.error(message)
     return done.returncode

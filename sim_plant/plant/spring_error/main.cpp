@@ -1,12 +1,16 @@
 // SPDX-License-Identifier: Apache-2.0
-// vsa_spring_error: the firmware's nominal spring table against the plant's spring truth
-// (host_tools/vsa spring error runs it).
-//   vsa_spring_error --config ACTUATOR.yaml --sim-config SIM.yaml [--json] [--x-r-points N] [--delta-points N]
+// vsa_spring_error: a spring table against the plant's spring truth (host_tools/vsa spring error
+// runs it).
+//   vsa_spring_error --config ACTUATOR.yaml --sim-config SIM.yaml [--table FILE] [--json]
+//                    [--x-r-points N] [--delta-points N]
 // Samples the envelope (x_r over the travel, delta over +- the table's stress-limited delta_max)
 // and prints the max and RMS relative error of T and of k, table / truth - 1, and where the max
-// is. The table is the one built into the firmware when the actuator config matches it, else the
-// one vsa_table_gen would make from that config. Exit 0, 1 when the table had no answer somewhere
-// inside its own envelope, 2 on bad input (naming the file, line and key).
+// is. The table: --table FILE (vsa_table_gen --table-out; an identified one from vsa calibrate
+// spring), loaded as the firmware loads it (every check, against the config's spring section);
+// without it the nominal one, the firmware's built-in table when the actuator config matches it,
+// else the one vsa_table_gen would make from that config. Exit 0, 1 when the table had no answer
+// somewhere inside its own envelope, 2 on bad input (naming the file, line and key; the loader's
+// refusal among it).
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -14,6 +18,7 @@
 #include <memory>
 #include <string>
 
+#include "vsa/app/spring_table_file.h"
 #include "vsa/config_yaml/config_file.h"
 #include "vsa/sim/plant_config_file.h"
 #include "vsa/sim/plant_spring_factory.h"
@@ -54,15 +59,18 @@ void PrintStats(const char* name, const vsa::sim::RelativeErrorStats& s) {
 int main(int argc, char** argv) {
   std::string config_path;
   std::string sim_config_path;
+  std::string table_path;
   bool json = false;
   vsa::sim::SpringErrorSampling sampling;
-  CLI::App app("vsa_spring_error: the firmware's nominal spring table against the plant's spring truth",
+  CLI::App app("vsa_spring_error: a spring table (the nominal one, or a file) against the plant's spring truth",
                "vsa_spring_error");
   app.add_option("--config", config_path, "actuator config (its spring section: the nominal table)")
       ->required()
       ->type_name("FILE");
   app.add_option("--sim-config", sim_config_path, "plant sim config (its spring.truth_*: the truth)")
       ->required()
+      ->type_name("FILE");
+  app.add_option("--table", table_path, "a table file (nominal or identified) instead of the nominal table")
       ->type_name("FILE");
   app.add_flag("--json", json, "one JSON object instead of the text");
   app.add_option("--x-r-points", sampling.x_r_points, "x_r samples over the travel (default 81)")
@@ -85,15 +93,27 @@ int main(int argc, char** argv) {
   const vsa::sim::PlantSimConfigLoad sim = vsa::sim::LoadPlantSimConfig(sim_config_path, actuator.config);
   if (!sim.ok) return Fail(sim.error);
 
-  // The firmware's own table when it was made from this spring, else the one the generator would make.
+  // A table file as the firmware loads it; else the firmware's own table when it was made from
+  // this spring, else the one the generator would make.
+  vsa::app::SpringTableFileLoad file;
   const vsa::SpringTableData& built_in = vsa::DefaultSpringTableData();
   vsa::SpringTableBuild build;
-  const bool use_built_in = vsa::CheckSpringTableMatches(built_in, actuator.config).ok;
-  if (!use_built_in) {
+  const char* kind = "file";
+  const vsa::SpringTableData* data = nullptr;
+  if (!table_path.empty()) {
+    file = vsa::app::LoadSpringTableFile(table_path, actuator.config);
+    if (!file.table) return Fail(file.error);
+    data = &file.table->data();
+  } else if (vsa::CheckSpringTableMatches(built_in, actuator.config).ok) {
+    kind = "built_in";
+    data = &built_in;
+  } else {
     build = vsa::BuildSpringTable(vsa::SpringParamsFromConfig(actuator.config), config_path);
     if (!build.table) return Fail(config_path + ": spring: " + build.error);
+    kind = "built_from_config";
+    data = &build.table->data();
   }
-  const vsa::SpringTable table(use_built_in ? built_in : build.table->data());
+  const vsa::SpringTable table(*data);
 
   const vsa::sim::SpringTruthPerturbation truth =
       vsa::sim::DrawSpringTruth(sim.config.spring, actuator.config.spring.n_leaves);
@@ -102,13 +122,29 @@ int main(int argc, char** argv) {
       vsa::sim::MakePlantSpring(actuator.config, sim.config.spring, truth, &error);
   if (!spring) return Fail(sim_config_path + ": spring: " + error);
 
+  // The envelope's torque floor from the config's (nominal) leaves, for a file too; the deflections
+  // over the table's own delta_max (where the firmware runs with it).
   const vsa::sim::SpringErrorReport report =
-      vsa::sim::MeasureSpringError(table, table.params(), *spring, sampling);
+      vsa::sim::MeasureSpringError(table, vsa::SpringParamsFromConfig(actuator.config), *spring, sampling);
   if (json) {
     nlohmann::ordered_json j;
     j["config"] = config_path;
     j["sim_config"] = sim_config_path;
-    j["table"] = use_built_in ? "built_in" : "built_from_config";
+    j["table"] = kind;
+    if (file.table) {
+      const vsa::app::SpringTableIdentification& id = file.table->identification();
+      j["table_file"] = table_path;
+      j["table_origin"] = vsa::app::SpringTableOriginName(file.table->origin());
+      j["table_source"] = data->source;
+      j["table_sha256"] = file.sha256;
+      nlohmann::ordered_json fit;
+      fit["stiffness_factor"] = id.stiffness_factor;
+      fit["roller_offset_m"] = id.roller_offset_m;
+      fit["stress_scale"] = id.stress_scale;
+      fit["fit_rms"] = id.fit_rms;
+      fit["fit_points"] = id.fit_points;
+      j["identification"] = fit;
+    }
     j["truth_model"] = spring->Name();
     nlohmann::ordered_json t;
     t["seed"] = sim.config.spring.truth_seed;
@@ -126,9 +162,15 @@ int main(int argc, char** argv) {
     j["k"] = StatsJson(report.k);
     std::printf("%s\n", j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace).c_str());
   } else {
-    std::printf("the nominal spring table (%s, %s) against the plant's truth (%s, %s)\n", config_path.c_str(),
-                use_built_in ? "the firmware's built-in table" : "built from it", sim_config_path.c_str(),
-                spring->Name());
+    if (file.table) {
+      std::printf("the spring table %s (%s, from %s) against the plant's truth (%s, %s)\n", table_path.c_str(),
+                  vsa::app::SpringTableOriginName(file.table->origin()), data->source, sim_config_path.c_str(),
+                  spring->Name());
+    } else {
+      std::printf("the nominal spring table (%s, %s) against the plant's truth (%s, %s)\n", config_path.c_str(),
+                  data == &built_in ? "the firmware's built-in table" : "built from it",
+                  sim_config_path.c_str(), spring->Name());
+    }
     std::printf("  %s\n", vsa::sim::DescribeSpringTruth(sim.config.spring, truth).c_str());
     std::printf("  relative error table / truth - 1 over %d x %d points of the envelope (x_r over the travel, "
                 "|delta| <= delta_max(x_r)); T where |T| > %.4g N·m\n",
