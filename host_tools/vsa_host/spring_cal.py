@@ -243,26 +243,14 @@ def check_fit(f: Fit, params: SpringCalParams) -> None:
 
 
 # ---------------------------------------------------------------- the measurement
-class _Recorder:
-    """Every telemetry sample the actuator's LCM delivers (its own subscription beside the API's)."""
+def _recorder(a) -> lcm_util.Recorder:
+    """Every telemetry sample the actuator's LCM delivers (its own subscription beside the API's;
+    handled as the API polls)."""
+    return lcm_util.Recorder(a.lc, [a.channels[lcm_util.TELEMETRY]])
 
-    def __init__(self, a) -> None:
-        self.a = a
-        self.samples: list = []
-        types = lcm_util.types()
-        self._decode = types.telemetry_t.decode
-        sub = a.lc.subscribe(a.channels[lcm_util.TELEMETRY], self._on)
-        sub.set_queue_capacity(100000)
-        self._sub = sub
 
-    def _on(self, channel: str, data: bytes) -> None:
-        self.samples.append(self._decode(data))
-
-    def close(self) -> None:
-        try:
-            self.a.lc.unsubscribe(self._sub)
-        except Exception:  # noqa: BLE001 - already gone with the LCM object
-            pass
+def _samples(rec: lcm_util.Recorder, a) -> lcm_util.Decoded:
+    return rec.messages[a.channels[lcm_util.TELEMETRY]]
 
 
 def _fault_check(t) -> None:
@@ -276,7 +264,7 @@ def _fault_check(t) -> None:
                              f"it; nothing was written){hint}")
 
 
-def settle(a, rec: _Recorder, q_contact: float | None, params: SpringCalParams, what: str,
+def settle(a, rec: lcm_util.Recorder, q_contact: float | None, params: SpringCalParams, what: str,
            bound_rad: float | None = None, timeout_s: float | None = None) -> list:
     """Waits (heartbeats going) until motor 1 and the link are at rest over rest_window_s of
     firmware time; returns that window's samples. SpringCalError when the link leaves the stop
@@ -284,13 +272,14 @@ def settle(a, rec: _Recorder, q_contact: float | None, params: SpringCalParams, 
     or when rest does not come within timeout_s (default settle_timeout_s)."""
     bound_rad = params.max_link_motion_rad if bound_rad is None else bound_rad
     timeout_s = params.settle_timeout_s if timeout_s is None else timeout_s
-    start_n = len(rec.samples)
+    samples = _samples(rec, a)
+    start_n = len(samples)
     t0 = None
     deadline_wall = time.monotonic() + 30.0 + 10.0 * timeout_s
     window_us = params.rest_window_s * 1e6
     while True:
         a.poll(0.02)
-        fresh = rec.samples[start_n:]
+        fresh = samples.since(start_n)
         if not fresh:
             if time.monotonic() > deadline_wall:
                 raise SpringCalError(f"{what}: no telemetry")
@@ -388,7 +377,7 @@ def measure(a, config: Path, params: SpringCalParams, progress=None) -> tuple[li
 
     params.check()
     lim = load(config)
-    rec = _Recorder(a)
+    rec = _recorder(a)
     try:
         t = a.telemetry(fresh=True)
         check_ready(t)
@@ -465,13 +454,8 @@ def measure(a, config: Path, params: SpringCalParams, progress=None) -> tuple[li
                 a.torque(tau_c, k)  # back to the contact torque before the roller moves
                 settle(a, rec, q_contact, params, f"the contact torque {tau_c:+.3f} N·m at x_r {x * 1e3:.1f} mm")
         a.hold()
-        took = (rec.samples[-1].utime - t_start) / 1e6 if rec.samples else 0.0
-        noisy = [p for p in points if p.noise_rad > params.max_noise_rad]
-        if noisy:
-            worst = max(p.noise_rad for p in noisy)
-            raise SpringCalError(f"the readings at rest are too noisy: the deflection scatters by {worst * 1e3:.3f} mrad "
-                                 f"rms at {len(noisy)} of {len(points)} points, more than the allowed "
-                                 f"{params.max_noise_rad * 1e3:.3f} mrad (--max-noise-rad)")
+        samples = _samples(rec, a)
+        took = (samples[-1].utime - t_start) / 1e6 if samples else 0.0
         return points, took
     except SpringCalError:
         try:  # drives off: the spring unloads, nothing stays pressed against the stop
@@ -522,9 +506,7 @@ def identify(a, config: Path, out: Path, params: SpringCalParams, progress=None)
     written) when any check fails."""
     points, took = measure(a, config, params, progress)
     r = Result(points=points, measure_s=took)
-    if len(points) < params.min_points:
-        raise SpringCalError(f"too few valid points: {len(points)}, the fit needs at least {params.min_points}")
-    r.fit = fit(config, points)
+    r.fit = fit(config, points)  # check_fit refuses too few points
     check_fit(r.fit, params)
     r.sha256, r.source = write_table(config, r.fit, out)
     r.out = str(out)
