@@ -188,6 +188,16 @@ def test_a_link_not_against_a_stop_is_refused_and_nothing_written(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_no_firmware_on_the_link_is_said_plainly_and_nothing_written(tmp_path):
+    require_private_netns()
+    out = tmp_path / "t.bin"
+    done = netns.run_private([PY, "-m", "vsa_host.cli", "calibrate", "spring", "--no-netns", "--out", str(out)],
+                             capture_output=True, text=True, timeout=60)
+    assert done.returncode == 1, done.stdout + done.stderr
+    assert "vsa calibrate: error: no telemetry on VSA_TELEMETRY within" in done.stderr
+    assert "Traceback" not in done.stderr and list(tmp_path.iterdir()) == []
+
+
 def test_noisy_readings_are_refused_and_nothing_written(tmp_path):
     require_private_netns()
     sim = yaml.safe_load(PERTURBED.read_text())

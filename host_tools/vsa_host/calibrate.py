@@ -16,6 +16,7 @@ and the firmware itself, in a private network namespace, and runs the same proce
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 
@@ -149,45 +150,45 @@ def run_spring(args: argparse.Namespace, ap: argparse.ArgumentParser, argv: list
         _log.error(e)
         return 2
     say = (lambda m: None) if args.json else (lambda m: print(f"  {m}", flush=True))
-    if args.sim_config is not None:
-        from . import netns
-        from .actuator import Actuator
-        from .session import Session, SessionOptions
-        from .supervisor import SessionError
+    from .actuator import ActuatorTimeout, CommandRefused
+    from .supervisor import SessionError
 
-        netns.ensure_private(["-m", "vsa_host.calibrate", *argv])
-        overrides = {}
-        import yaml
-
-        if "stiffness_check_nominal_table" in (yaml.safe_load(Path(args.config).read_text()).get("control") or {}):
-            overrides["control.stiffness_check_nominal_table"] = 0  # the check judges the table being measured
-        opts = SessionOptions(config=args.config, sim_config=args.sim_config,
-                              wall_angle_rad=None if args.no_wall else args.wall_angle, config_overrides=overrides,
-                              firmware_args=["--spring-table", str(args.spring_table)] if args.spring_table else [])
-        try:
-            with Session(opts) as s, Actuator(url=s.options.lcm_url, key=key, heartbeat_s=0.1) as a:
-                r = spring_cal.identify(a, args.config, args.out, params, say)
-        except spring_cal.SpringCalError as e:
-            print(f"vsa calibrate spring: refused: {e}")
-            return 1
-        except (SessionError, ValueError) as e:
-            _log.error(f"the simulated session: {e}")
-            return 1
-        _report(r, args)
-        return 0
     try:
-        url, private = attach.reach("vsa_host.calibrate", argv, args, "ctl")
-        a = ctl.open_actuator(url, private, key, args.actuator)
-        with a:
-            r = spring_cal.identify(a, args.config, args.out, params, say)
+        with contextlib.ExitStack() as stack:
+            r = spring_cal.identify(_spring_actuator(args, argv, key, stack), args.config, args.out, params, say)
     except spring_cal.SpringCalError as e:
         print(f"vsa calibrate spring: refused: {e}")
         return 1
-    except (attach.AttachError, ctl.CtlError) as e:
+    except (ActuatorTimeout, CommandRefused) as e:  # no firmware there, or it refused a step's command
         _log.error(e)
+        return 1
+    except (SessionError, ValueError, attach.AttachError, ctl.CtlError) as e:
+        _log.error(f"the simulated session: {e}" if args.sim_config is not None else str(e))
         return 1
     _report(r, args)
     return 0
+
+
+def _spring_actuator(args: argparse.Namespace, argv: list[str], key, stack: contextlib.ExitStack):
+    """The actuator the procedure runs on: with --sim-config the plant and the firmware started here
+    (in a private network namespace; the stiffness check off, it would judge the very table being
+    measured), else the running firmware reached as vsa ctl reaches it."""
+    from . import attach
+
+    if args.sim_config is None:
+        url, private = attach.reach("vsa_host.calibrate", argv, args, "ctl")
+        return stack.enter_context(ctl.open_actuator(url, private, key, args.actuator))
+    from . import netns
+    from .actuator import Actuator
+    from .session import Session, SessionOptions
+
+    netns.ensure_private(["-m", "vsa_host.calibrate", *argv])
+    opts = SessionOptions(config=args.config, sim_config=args.sim_config,
+                          wall_angle_rad=None if args.no_wall else args.wall_angle,
+                          config_overrides={"control.stiffness_check_nominal_table": 0},
+                          firmware_args=["--spring-table", str(args.spring_table)] if args.spring_table else [])
+    s = stack.enter_context(Session(opts))
+    return stack.enter_context(Actuator(url=s.options.lcm_url, key=key, heartbeat_s=0.1))
 
 
 def run(args: argparse.Namespace, ap: argparse.ArgumentParser, argv: list[str]) -> int:
