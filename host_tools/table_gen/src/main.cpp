@@ -187,13 +187,14 @@ int main(int argc, char** argv) {
                 usage);
   }
   if (config_path.empty()) return Fail("missing --config FILE", usage);
+  const vsa::ConfigLoad load = vsa::LoadActuatorConfig(config_path);
+  if (!load.ok) {
+    std::cerr << "vsa_table_gen: error: " << load.error << "\n";
+    return 2;
+  }
+  const vsa::SpringParams params = vsa::SpringParamsFromConfig(load.config);
   const bool identified = factor_opt->count() > 0 || offset_opt->count() > 0;
   if (!check_path.empty()) {
-    const vsa::ConfigLoad load = vsa::LoadActuatorConfig(config_path);
-    if (!load.ok) {
-      std::cerr << "vsa_table_gen: error: " << load.error << "\n";
-      return 2;
-    }
     const vsa::app::SpringTableFileLoad file = vsa::app::LoadSpringTableFile(check_path, load.config);
     if (!file.table) {
       std::cerr << "vsa_table_gen: error: " << file.error << "\n";
@@ -206,15 +207,10 @@ int main(int argc, char** argv) {
   }
   if (!eval_path.empty()) {
     if (!out_path.empty() || !table_out_path.empty()) return Fail("--eval prints only: no --out, --table-out", usage);
-    const vsa::ConfigLoad load = vsa::LoadActuatorConfig(config_path);
-    if (!load.ok) {
-      std::cerr << "vsa_table_gen: error: " << load.error << "\n";
-      return 2;
-    }
-    if (eval_path == "-") return Evaluate(std::cin, "stdin", vsa::SpringParamsFromConfig(load.config), corr);
+    if (eval_path == "-") return Evaluate(std::cin, "stdin", params, corr);
     std::ifstream points(eval_path);
     if (!points) return Fail("--eval " + eval_path + ": cannot read it", usage);
-    return Evaluate(points, eval_path, vsa::SpringParamsFromConfig(load.config), corr);
+    return Evaluate(points, eval_path, params, corr);
   }
   if (out_path.empty() && table_out_path.empty()) return Fail("missing --out FILE.cpp or --table-out FILE", usage);
   if (identified && (!out_path.empty() || table_out_path.empty())) {
@@ -229,13 +225,6 @@ int main(int argc, char** argv) {
                     std::to_string(vsa::app::kSpringTableMaxNS) + " along S (--n-s)",
                 usage);
   }
-
-  const vsa::ConfigLoad load = vsa::LoadActuatorConfig(config_path);
-  if (!load.ok) {
-    std::cerr << "vsa_table_gen: error: " << load.error << "\n";
-    return 2;
-  }
-  const vsa::SpringParams params = vsa::SpringParamsFromConfig(load.config);
   const std::string name = std::filesystem::path(config_path).filename().string();
   const std::string source = identified ? IdentifiedSource(corr, fit_rms, fit_points, name) : config_path;
   const vsa::SpringTableBuild build = identified ? vsa::BuildIdentifiedSpringTable(params, corr, source, grid)
@@ -253,10 +242,9 @@ int main(int argc, char** argv) {
   if (!table_out_path.empty()) {
     // The table's source names the config by its file name only: no path of the build machine
     // goes onto the board (the identity and the firmware's messages show it).
+    std::string bytes;
     if (!identified) {
-      const int rc = WriteIfChanged(
-          table_out_path, vsa::app::SpringTableFileBytes(table, vsa::app::SpringTableOrigin::kNominal, name));
-      if (rc != 0) return rc;
+      bytes = vsa::app::SpringTableFileBytes(table, vsa::app::SpringTableOrigin::kNominal, name);
     } else {
       vsa::app::SpringTableIdentification id;
       id.base_params_hash = vsa::SpringParamsHash(params);
@@ -267,10 +255,10 @@ int main(int argc, char** argv) {
       id.stress_scale = corr.StressScale();
       id.fit_rms = fit_rms;
       id.fit_points = static_cast<std::uint32_t>(fit_points);
-      const int rc = WriteIfChanged(
-          table_out_path, vsa::app::SpringTableFileBytes(table, vsa::app::SpringTableOrigin::kIdentified, source, &id));
-      if (rc != 0) return rc;
+      bytes = vsa::app::SpringTableFileBytes(table, vsa::app::SpringTableOrigin::kIdentified, source, &id);
     }
+    const int rc = WriteIfChanged(table_out_path, bytes);
+    if (rc != 0) return rc;
   }
   return 0;
 }

@@ -125,10 +125,9 @@ Plant::Vector6 Plant::Derivative(double t_s, const Vector6& x, double tau_m1_Nm,
   const double x_r_m = screw_m_per_rad_ * x[kQm2] + home_offset_m_;
   const double dx_r_m_per_s = screw_m_per_rad_ * x[kDqm2];
   PlantSpringForces spring = spring_.Evaluate(delta_rad, x_r_m);
-  if ((leaf_break_s_ > 0.0 && t_s >= leaf_break_s_) || disturbance_.broken_leaves > 0) {
+  if (const double share = SpringShare(t_s); share != 1.0) {
     // A broken leaf carries nothing; the others bend as before (the roller sets their y), so the
     // torque, stiffness and axial force scale with the leaves left, the leaf force and slope do not.
-    const double share = SpringShare(t_s);
     spring.tau_Nm *= share;
     spring.k_Nm_per_rad *= share;
     spring.F_ax_N *= share;
