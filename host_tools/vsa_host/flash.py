@@ -38,7 +38,7 @@ from pathlib import Path
 from urllib.parse import parse_qs, urlparse
 
 from . import command, log
-from .paths import BUILD, ROOT
+from .paths import BUILD, ROOT, TABLE_GEN, binary
 
 _log = log.get("flash")
 
@@ -179,15 +179,20 @@ def sha256_file(path: Path) -> str:
 TABLE_MAGIC = b"VSASPRNG"
 
 
+def _table_gen() -> str:
+    """The project's table generator (the firmware's own table loader and builder)."""
+    try:
+        return str(binary(TABLE_GEN))
+    except FileNotFoundError as e:
+        raise FlashError("check", str(e).removesuffix(": run host_tools/vsa build"), "run host_tools/vsa build") from None
+
+
 def make_table(config: Path, out: Path) -> str:
     """Writes the spring table file of this config to OUT (`vsa_table_gen --config CONFIG --table-out
     OUT`: the config loaded and checked by the firmware's own loader, the table by the firmware's
     builder) and returns the hash it carries, "0x%016x": SpringParamsHash of the config's spring
     parameters, which the firmware's identity shows (docs/design.md, The spring table as data)."""
-    gen = BUILD / "host_tools" / "table_gen" / "vsa_table_gen"
-    if not gen.exists():
-        raise FlashError("check", f"{gen} is not built", "run host_tools/vsa build")
-    done = subprocess.run([str(gen), "--config", str(config), "--table-out", str(out)],
+    done = subprocess.run([_table_gen(), "--config", str(config), "--table-out", str(out)],
                           capture_output=True, text=True, timeout=300)
     if done.returncode != 0:
         said = (done.stderr or done.stdout).strip()
@@ -202,10 +207,8 @@ def make_table(config: Path, out: Path) -> str:
 
 def check_table(config: Path, table: Path) -> None:
     """FlashError unless TABLE loads against CONFIG as the firmware loads it (`vsa_table_gen --check`)."""
-    gen = BUILD / "host_tools" / "table_gen" / "vsa_table_gen"
-    if not gen.exists():
-        raise FlashError("check", f"{gen} is not built", "host_tools/vsa build")
-    done = subprocess.run([str(gen), "--config", str(config), "--check", str(table)], capture_output=True, text=True)
+    done = subprocess.run([_table_gen(), "--config", str(config), "--check", str(table)], capture_output=True,
+                          text=True)
     if done.returncode != 0:
         raise FlashError("check", done.stderr.strip().removeprefix("vsa_table_gen: error: "),
                          "ship the table made for this config: vsa calibrate spring --config CONFIG")
@@ -427,7 +430,7 @@ class Flash:
         if o.config is not None:
             self._tmp = tempfile.TemporaryDirectory(prefix="vsa-flash-")
             table_file = Path(self._tmp.name) / "spring_table.bin"
-            self.show(f"{BUILD}/host_tools/table_gen/vsa_table_gen --config {o.config} --table-out TMP/spring_table.bin"
+            self.show(f"{BUILD}/{TABLE_GEN} --config {o.config} --table-out TMP/spring_table.bin"
                       "  (the config loads; its spring table)")
             if not o.dry_run:
                 table_hash = make_table(o.config, table_file)

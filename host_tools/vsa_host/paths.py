@@ -6,6 +6,7 @@ from pathlib import Path
 ROOT = Path(os.environ.get("VSA_ROOT", Path(__file__).resolve().parents[2]))
 BUILD = Path(os.environ.get("VSA_BUILD", ROOT / "build" / "host-release"))
 DEFAULT_CONFIG = ROOT / "config" / "default_actuator.yaml"
+TABLE_GEN = "host_tools/table_gen/vsa_table_gen"  # the spring table generator (binary(TABLE_GEN))
 
 
 def binary(relpath: str) -> Path:

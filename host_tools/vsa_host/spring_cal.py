@@ -39,9 +39,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from . import lcm_util, telemetry
-from .paths import binary
-
-TABLE_GEN = "host_tools/table_gen/vsa_table_gen"
+from .paths import TABLE_GEN, binary
 
 
 class SpringCalError(RuntimeError):
