@@ -14,3 +14,11 @@ target_link_libraries(vsa_table_gen PRIVATE vsa::spring_table_builder vsa::sprin
                                             CLI11::CLI11 vsa::warnings)
 target_link_libraries(vsa_table_gen PRIVATE vsa::elastica)  # --eval: the elastica at given points
 
+# vsa_spring_error: a spring table (the nominal one, or a table file as the firmware loads it: an
+# identified one among them) against the plant's spring truth (host_tools/vsa spring error). Here,
+# not in sim_plant: it loads table files with the firmware's loader (vsa::spring_table_file).
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(vsa_spring_error src/spring_error_main.cpp)
+target_link_libraries(vsa_spring_error PRIVATE vsa::spring_error_report vsa::plant_config vsa::spring_table_builder
+                                               vsa::spring_table_data vsa::spring_table_file vsa::config_yaml
+                                               CLI11::CLI11 nlohmann_json::nlohmann_json vsa::warnings)

@@ -8,7 +8,7 @@ plant's spring truth (the sim config's spring.truth_*: a real spring is not nomi
 the envelope: x_r over the travel, delta over +- the table's stress-limited delta_max(x_r). Prints
 the max and RMS relative error of T and of k, table / truth - 1, and where the max is (T where
 |T| exceeds 0.1 % of the largest torque: at delta = 0 both are 0). The numbers come from
-vsa_spring_error (sim_plant/plant/spring_error), which this runs. --table FILE measures a table
+vsa_spring_error (host_tools/table_gen; its report: sim_plant/plant/spring_error), which this runs. --table FILE measures a table
 file instead (an identified one from vsa calibrate spring; loaded with the firmware's checks
 against --config).
 """
@@ -25,7 +25,7 @@ from .paths import DEFAULT_CONFIG, ROOT, binary
 _log = log.get("spring")
 
 SIM_CONFIG = ROOT / "config" / "sim_plant.yaml"
-PROGRAM = "sim_plant/plant/spring_error/vsa_spring_error"
+PROGRAM = "host_tools/table_gen/vsa_spring_error"
 
 
 def add_arguments(ap: argparse.ArgumentParser) -> None:

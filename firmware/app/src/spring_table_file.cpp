@@ -147,16 +147,16 @@ struct SpringTableFileParser {
     const SpringTableIdentification& id = table.identification_;
     const SpringParams& p = table.data_.params;
     const double c = id.stiffness_factor;
-    if (!(c >= kIdentifiedStiffnessFactorMin && c <= kIdentifiedStiffnessFactorMax)) {
+    if (!(c >= kSpringCorrectionFactorMin && c <= kSpringCorrectionFactorMax)) {
       return "identified stiffness factor " + std::to_string(c) + ": allowed " +
-             std::to_string(kIdentifiedStiffnessFactorMin) + " to " + std::to_string(kIdentifiedStiffnessFactorMax) +
+             std::to_string(kSpringCorrectionFactorMin) + " to " + std::to_string(kSpringCorrectionFactorMax) +
              "; calibrate again (vsa calibrate spring)";
     }
-    if (!(std::fabs(id.roller_offset_m) <= kIdentifiedRollerOffsetMax_m)) {
+    if (!(std::fabs(id.roller_offset_m) <= kSpringCorrectionOffsetMax_m)) {
       return "identified roller offset " + std::to_string(id.roller_offset_m) + " m: allowed within +-" +
-             std::to_string(kIdentifiedRollerOffsetMax_m) + " m; calibrate again (vsa calibrate spring)";
+             std::to_string(kSpringCorrectionOffsetMax_m) + " m; calibrate again (vsa calibrate spring)";
     }
-    const double least_scale = std::max(c, std::cbrt(c));
+    const double least_scale = SpringCorrection{c, id.roller_offset_m}.StressScale();
     if (!(id.stress_scale >= least_scale * (1.0 - 1e-12)) || !std::isfinite(id.stress_scale)) {
       return "identified stress scale " + std::to_string(id.stress_scale) + ": must be at least max(c, c^(1/3)) = " +
              std::to_string(least_scale) + " (the allowed deflection would exceed the real leaves')";

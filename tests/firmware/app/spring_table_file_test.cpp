@@ -343,9 +343,6 @@ TEST_F(IdentifiedSpringTableTest, RefusesAnIdentificationThatDoesNotHold) {
 }
 
 TEST_F(IdentifiedSpringTableTest, TheGeneratorRefusesAnImplausibleCorrection) {
-  EXPECT_EQ(kSpringCorrectionFactorMin, kIdentifiedStiffnessFactorMin);  // the generator's and the loader's range
-  EXPECT_EQ(kSpringCorrectionFactorMax, kIdentifiedStiffnessFactorMax);
-  EXPECT_EQ(kSpringCorrectionOffsetMax_m, kIdentifiedRollerOffsetMax_m);
   const SpringTableBuild big = BuildIdentifiedSpringTable(nominal_, {3.0, 0.0}, "x");
   EXPECT_EQ(big.table, nullptr);
   EXPECT_NE(big.error.find("stiffness factor 3.000000: allowed 0.500000 to 2.000000"), std::string::npos) << big.error;

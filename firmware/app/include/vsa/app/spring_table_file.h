@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "vsa/config/actuator_config.h"
+#include "vsa/spring/spring_correction.h"
 #include "vsa/spring/spring_table.h"
 
 namespace vsa::app {
@@ -50,10 +51,6 @@ inline constexpr char kSpringTableMagic[8] = {'V', 'S', 'A', 'S', 'P', 'R', 'N',
 inline constexpr std::uint32_t kSpringTableFileVersion = 1;            ///< nominal tables
 inline constexpr std::uint32_t kSpringTableFileVersionIdentified = 2;  ///< identified tables
 inline constexpr std::size_t kSpringTableIdentificationBytes = 64;
-/// The correction an identified table may carry (vsa_table_gen refuses the same range).
-inline constexpr double kIdentifiedStiffnessFactorMin = 0.5;
-inline constexpr double kIdentifiedStiffnessFactorMax = 2.0;
-inline constexpr double kIdentifiedRollerOffsetMax_m = 0.002;
 inline constexpr std::size_t kSpringTableHeaderBytes = 256;
 inline constexpr std::size_t kSpringTableChecksumBytes = 32;
 inline constexpr std::size_t kSpringTableSourceBytes = 128;
