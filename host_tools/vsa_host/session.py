@@ -26,6 +26,7 @@ bounded in wall time and fails with the tail of a dead process's log.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import signal
 import tempfile
 import time
@@ -100,16 +101,17 @@ class Session:
         out = dict(o.config_overrides)
         if o.clock == "lockstep" and o.lockstep_watchdog_s is not None:
             out.setdefault("control.command_watchdog_s", o.lockstep_watchdog_s)
-        if self._plant_spring_is_nominal():
+        if self._plant_spring_is_nominal:
             # The simulated plant's spring is the one the nominal table is made from, so the online
             # stiffness check may trust that table (docs/design.md, Plausibility); a real one, or a
             # drawn truth (spring.truth_seed), is checked only once identified.
             out.setdefault("control.stiffness_check_nominal_table", 1)
         return out
 
+    @functools.cached_property
     def _plant_spring_is_nominal(self) -> bool:
         """The plant is vsa_sim_plant with its nominal spring (spring.truth_seed 0): the spring of
-        the actuator config's section, the one a nominal table is made from."""
+        the actuator config's section, the one a nominal table is made from (read once)."""
         if not isinstance(self.plant, LcmPlant) or self.options.replay is not None:
             return False
         import yaml
