@@ -25,10 +25,12 @@ or a failed run, 2 bad arguments.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import random
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -51,9 +53,13 @@ class Residual:
 
     name: str
     threshold: str          # what it is compared with, in words
+    ratio: Callable[[object], float] | None = field(default=None, repr=False)  # sample -> ratio; None: not judged
     peak_ratio: float = 0.0
     at_s: float = 0.0       # session time of the peak
-    judged: bool = True
+
+    @property
+    def judged(self) -> bool:
+        return self.ratio is not None
 
     @property
     def margin(self) -> float:
@@ -129,30 +135,28 @@ def soak_steps(seed: int, duration_s: float, k_min: float = 30.0, k_max: float =
     return [s for s in steps if s.t_s < duration_s]
 
 
-def residuals_of(control: dict) -> tuple[list[Residual], list]:
-    """The residuals an actuator config's control section judges, and for each a function
-    (telemetry sample) -> ratio to its threshold."""
-    out, ratios = [], []
+def residuals_of(control: dict) -> list[Residual]:
+    """The residuals an actuator config's control section judges, each with its ratio to its
+    threshold (a function of a telemetry sample; nan where a sample does not judge it)."""
     age_max = float(control["reading_age_max_s"])
-    out.append(Residual("reading_age", f"control.reading_age_max_s {age_max:g} s"))
-    ratios.append(lambda m: m.reading_age_s / age_max)
+    out = [Residual("reading_age", f"control.reading_age_max_s {age_max:g} s", lambda m: m.reading_age_s / age_max)]
     for i, shaft in enumerate(SHAFTS):
         bound = float(control[f"encoder_noise_max_{shaft}_rad"])
-        r = Residual(f"encoder_noise_{shaft}", f"control.encoder_noise_max_{shaft}_rad {bound:g} rad", judged=bound > 0)
-        out.append(r)
-        ratios.append((lambda m, i=i, b=bound: m.encoder_noise_rad[i] / b) if bound > 0 else (lambda m: float("nan")))
+        out.append(Residual(f"encoder_noise_{shaft}", f"control.encoder_noise_max_{shaft}_rad {bound:g} rad",
+                            (lambda m, i=i, b=bound: m.encoder_noise_rad[i] / b) if bound > 0 else None))
     base, frac = float(control["torque_residual_Nm"]), float(control["torque_residual_fraction"])
-    out.append(Residual("torque_residual", f"control.torque_residual_Nm {base:g} N m + {frac:g} |T|"))
-    ratios.append(lambda m: abs(m.torque_residual_Nm) / (base + frac * abs(m.tau_spring_Nm)))
+    out.append(Residual("torque_residual", f"control.torque_residual_Nm {base:g} N m + {frac:g} |T|",
+                        lambda m: abs(m.torque_residual_Nm) / (base + frac * abs(m.tau_spring_Nm))))
     margin = float(control["stiffness_margin"])
-    out.append(Residual("stiffness_ratio", f"control.stiffness_margin {margin:g} (|ratio - 1| where judged)"))
-    ratios.append(lambda m: abs(m.stiffness_ratio - 1.0) / margin if m.stiffness_judged else float("nan"))
-    return out, ratios
+    out.append(Residual("stiffness_ratio", f"control.stiffness_margin {margin:g} (|ratio - 1| where judged)",
+                        lambda m: abs(m.stiffness_ratio - 1.0) / margin if m.stiffness_judged else float("nan")))
+    return out
 
 
 def evaluate(messages, control: dict, time_of, report: SoakReport) -> None:
     """Fills REPORT from the telemetry MESSAGES (telemetry_t, in order); TIME_OF(sample) is its time."""
-    residuals, ratios = residuals_of(control)
+    residuals = residuals_of(control)
+    judged = [r for r in residuals if r.judged]
     seen = 0
     for m in messages:
         t_s = time_of(m)
@@ -161,9 +165,8 @@ def evaluate(messages, control: dict, time_of, report: SoakReport) -> None:
             report.first_fault_s = t_s
         seen |= m.faults
         report.stiffness_check_armed |= bool(m.stiffness_check_armed)
-        for r, ratio in zip(residuals, ratios):
-            if r.judged:
-                r.see(ratio(m), t_s)
+        for r in judged:
+            r.see(r.ratio(m), t_s)
     report.faults = fault_names(seen)
     report.residuals = residuals
 
@@ -171,8 +174,8 @@ def evaluate(messages, control: dict, time_of, report: SoakReport) -> None:
 def run_soak(options: SessionOptions, seed: int, duration_s: float) -> SoakReport:
     steps = soak_steps(seed, duration_s)
     report = SoakReport(seed, duration_s, len(steps))
-    opts = SessionOptions(**{**options.__dict__, "script": steps, "script_end_s": duration_s,
-                             "lockstep_watchdog_s": None, "wall_angle_rad": WALL_RAD})
+    opts = dataclasses.replace(options, script=steps, script_end_s=duration_s, lockstep_watchdog_s=None,
+                               wall_angle_rad=WALL_RAD)
     with Session(opts) as s:
         for i, step in enumerate(steps):
             result = s.wait_script(i)
