@@ -75,8 +75,7 @@ SpringTableBuild BuildIdentifiedSpringTable(const SpringParams& nominal, const S
   const double x_max = params.x_r_max_m;
   // sin(phi) as the table computes it, F x_r^2 / (2 E I) with the table's E and x_r: at the stress
   // limit at x_r_max (the largest: delta_max grows with x_r), where the rollers stand at x_max + o.
-  double S_top = params.LeafForceLimit_N(x_max) * x_max * x_max / (2.0 * EI);
-  if (!identity) S_top = params.LeafForceLimit_N(x_max + o) * x_max * x_max / (2.0 * EI);
+  const double S_top = params.LeafForceLimit_N(x_max + o) * x_max * x_max / (2.0 * EI);  // o = 0: x_max exactly
   if (!(S_top < 0.9)) {
     out.error = "the stress limit lies too near a 90 degree leaf slope (sin(phi) = " +
                 std::to_string(S_top) + " at x_r_max): the table does not cover such springs";
