@@ -419,6 +419,12 @@ def measure(a, config: Path, params: SpringCalParams, progress=None) -> tuple[li
                     window = settle(a, rec, q_contact, params, f"{tau:+.3f} N·m at x_r {x * 1e3:.1f} mm")
                     s = _stats(window)
                     s["tau_commanded_Nm"] = tau
+                    # Noisy readings first: they make the drive's torque jitter too, so they are the cause to name.
+                    if s["noise_rad"] > params.max_noise_rad:
+                        raise SpringCalError(
+                            f"the readings at rest are too noisy: the deflection scatters by "
+                            f"{s['noise_rad'] * 1e3:.3f} mrad rms at {tau:+.3f} N·m, x_r {x * 1e3:.1f} mm, more than "
+                            f"the allowed {params.max_noise_rad * 1e3:.3f} mrad (--max-noise-rad)")
                     off = abs(s["tau_reported_Nm"] - s["tau_Nm"])
                     if s["reported"] and off > params.max_report_error_Nm + params.max_report_error * abs(s["tau_Nm"]):
                         raise SpringCalError(
@@ -426,11 +432,6 @@ def measure(a, config: Path, params: SpringCalParams, progress=None) -> tuple[li
                             f"{-s['tau_Nm']:+.3f} N·m ({tau:+.3f} N·m on the link, x_r {x * 1e3:.1f} mm), more apart "
                             f"than {params.max_report_error_Nm:g} N·m + {100 * params.max_report_error:g} %: it does not "
                             "deliver the torque it is told (a current limit, a drive fault, a stale report)")
-                    if s["noise_rad"] > params.max_noise_rad:
-                        raise SpringCalError(
-                            f"the readings at rest are too noisy: the deflection scatters by "
-                            f"{s['noise_rad'] * 1e3:.3f} mrad rms at {tau:+.3f} N·m, x_r {x * 1e3:.1f} mm, more than "
-                            f"the allowed {params.max_noise_rad * 1e3:.3f} mrad (--max-noise-rad)")
                     if i != len(steps):  # the overshoot is only a way back down
                         seen.setdefault(steps.index(f) if f in steps else -1, []).append(s)
                     if progress:
