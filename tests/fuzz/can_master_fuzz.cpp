@@ -28,7 +28,8 @@ using namespace vsa;
 using odrive::Cmd;
 
 constexpr std::uint32_t kKnownHealth = kHealthFeedbackStale | kHealthFeedbackLost | kHealthDriveFault |
-                                       kHealthDriveNotReady | kHealthBusError | kHealthTxOverrun;
+                                       kHealthDriveNotReady | kHealthBusError | kHealthTxOverrun |
+                                       kHealthReadingsSkipped;
 
 bool Finite(const AxisFeedback& a) { return std::isfinite(a.position_rad) && std::isfinite(a.velocity_rad_per_s); }
 

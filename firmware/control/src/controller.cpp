@@ -123,7 +123,7 @@ MotorCommand Controller::Update(const Feedback& feedback, double dt_s) {
     load_observer_.Update(status_.tau_spring_Nm, status_.dq_l_rad_per_s, loop_dt_s);
     status_.tau_ext_Nm = load_observer_.torque_Nm();
     MeterEnergy(period_s);  // the torque was applied for the whole period, however long
-    status_.faults |= PlausibilityFaults(feedback, check.fresh, period_s);
+    status_.faults |= PlausibilityFaults(feedback, check, period_s);
   }
   status_.faults |= check.faults | (have_estimate_ ? LimitFaults() : 0u) | (config_ok_ ? std::uint32_t{0} : std::uint32_t{kFaultConfig});
   if (status_.faults != 0 && status_.mode != Mode::kIdle) Enter(Mode::kIdle);
@@ -198,11 +198,12 @@ void Controller::Estimate(const Feedback& fb) {
 // The sensors doubted (docs/design.md, Plausibility). Motor 1's equation is judged only where the
 // model's T is meant: homed and zeroed (no fault latched), both drives in closed loop, in a mode
 // that runs the loops (homing moves the roller the table is read at).
-std::uint32_t Controller::PlausibilityFaults(const Feedback& fb, bool fresh, double period_s) {
+std::uint32_t Controller::PlausibilityFaults(const Feedback& fb, const FeedbackCheck& check, double period_s) {
   ControllerStatus& s = status_;
   PlausibilityInput in;
   in.period_s = period_s;
-  in.fresh = fresh;
+  in.fresh = check.fresh;
+  in.skipped = (fb.health & kHealthReadingsSkipped) != 0;
   in.utime = fb.utime;
   const AxisFeedback* axes[3] = {&fb.motor1, &fb.motor2, &fb.link};
   for (int i = 0; i < 3; ++i) {
@@ -223,8 +224,9 @@ std::uint32_t Controller::PlausibilityFaults(const Feedback& fb, bool fresh, dou
   s.stiffness_estimate_Nm_per_rad = s.stiffness_ratio * s.k_Nm_per_rad;
   s.stiffness_judged = plausibility_.stiffness_judged();
   // After a fault the drives are off and the actuator may hit its stops: the first fault names
-  // the cause, what the sensors see after it is its consequence.
-  return s.faults == 0 ? faults : 0u;
+  // the cause, what the sensors see after it is its consequence (also in the cycle a drive's
+  // error or a lost feedback first shows: the stall that tripped a drive's watchdog moved it).
+  return (s.faults | check.faults) == 0 ? faults : 0u;
 }
 
 std::uint32_t Controller::LimitFaults() const {

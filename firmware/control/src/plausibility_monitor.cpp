@@ -61,7 +61,7 @@ std::uint32_t PlausibilityMonitor::Update(const PlausibilityInput& in) {
   // its first sample) must not set the baseline of the reading age.
   std::uint32_t faults = have_reading_ && clock_comparable_ ? CheckAge(in) : 0u;
   const double gap_s = in.utime > last_utime_ ? static_cast<double>(in.utime - last_utime_) * 1e-6 : 0.0;
-  const bool consecutive = have_reading_ && was_fresh && in.period_s <= max_gap_s &&
+  const bool consecutive = have_reading_ && was_fresh && !in.skipped && in.period_s <= max_gap_s &&
                            (!clock_comparable_ || gap_s <= max_gap_s);
   const bool after_stall = holdoff_s_ > 0.0;
   if (have_reading_) {

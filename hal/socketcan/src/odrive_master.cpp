@@ -445,7 +445,13 @@ void OdriveMaster::Fill(std::uint64_t now_us, Feedback* fb) {
       fills_since_motor2_estimate_ = n.estimate_fresh ? 0 : fills_since_motor2_estimate_ + 1;
     } else if (!n.estimate_fresh) {
       health |= kHealthFeedbackStale;
+    } else if (n.estimates_at_fill != 0 && n.estimates - n.estimates_at_fill > 1) {
+      // A drive sends its estimates at a fixed rate, the control rate: more than one since the
+      // last cycle and the one used is not the next after the last (this side was late). The
+      // first cycle (after the bring-up's) has no last one.
+      health |= kHealthReadingsSkipped;
     }
+    n.estimates_at_fill = n.estimates;
     const double timeout_s = config_.master.heartbeat_timeout_s;
     if (n.estimates == 0 || Expired(n.estimate_us, now_us, timeout_s) || n.heartbeats == 0 ||
         Expired(n.heartbeat_us, now_us, timeout_s)) {

@@ -234,5 +234,32 @@ TEST(PlausibilityMonitorTest, AfterAStallTheSensorsAreNotJudgedForTheHoldOffALat
   EXPECT_LE(cycles, 20);
 }
 
+// On CAN the readings carry no time of their own: a loop that runs late at its own period (it
+// stalled in its read, or keeps missing deadlines) uses every third reading, each two periods
+// further on than the period says. The master marks those (skipped); across them nothing is
+// differenced. The same readings unmarked look like a noisy encoder.
+TEST(PlausibilityMonitorTest, ReadingsMarkedSkippedAreNotDifferencedUnmarkedTheyLookNoisy) {
+  const PlausibilityLimits limits = Limits();
+  const Motion motion(limits);
+  for (const bool marked : {true, false}) {
+    PlausibilityMonitor m(limits);
+    m.SetReadingClockComparable(false);
+    std::uint32_t seen = 0;
+    ASSERT_EQ(CyclesToFault(m, motion, 0, 300, [](int, PlausibilityInput&) {}, &seen), -1);
+    std::uint32_t faults = 0;
+    for (int k = 300; k < 600 && faults == 0; k += 3) {
+      PlausibilityInput in = motion.At(k);
+      in.skipped = marked;
+      faults = m.Update(in);
+    }
+    if (marked) {
+      EXPECT_EQ(faults, 0u);
+      EXPECT_EQ(CyclesToFault(m, motion, 601, 300, [](int, PlausibilityInput&) {}, &seen), -1) << seen;
+    } else {
+      EXPECT_EQ(faults, static_cast<std::uint32_t>(kFaultEncoderNoise));
+    }
+  }
+}
+
 }  // namespace
 }  // namespace vsa

@@ -80,7 +80,7 @@ class Controller {
  private:
   void Estimate(const Feedback& feedback);
   std::uint32_t LimitFaults() const;
-  std::uint32_t PlausibilityFaults(const Feedback& feedback, bool fresh, double period_s);
+  std::uint32_t PlausibilityFaults(const Feedback& feedback, const FeedbackCheck& check, double period_s);
   void RunWatchdog(double dt_s);
   void Enter(Mode mode);
   void ShapeSetpoints(double dt_s);

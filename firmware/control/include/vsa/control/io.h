@@ -22,6 +22,9 @@ enum HealthBit : std::uint32_t {
   kHealthDriveNotReady = 1u << 3,  ///< a drive is not in closed-loop control
   kHealthBusError = 1u << 4,       ///< bus-off, error frames, socket errors
   kHealthTxOverrun = 1u << 5,      ///< a command could not be sent this cycle
+  /// A drive sent more than one reading since the last cycle (this side was late): the reading
+  /// used is not the next after the last one, so the two are not one period apart.
+  kHealthReadingsSkipped = 1u << 6,
 };
 
 /// What the world reports once a cycle: the same struct whatever the backend.

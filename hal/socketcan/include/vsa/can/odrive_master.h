@@ -30,6 +30,7 @@ struct CanNodeView {
   std::uint64_t estimate_us = 0;
   odrive::EncoderEstimates estimate;
   bool estimate_fresh = false;       ///< a new estimate arrived since the last Fill()
+  std::uint32_t estimates_at_fill = 0;  ///< `estimates` at the last Fill(): more since is a skip
   std::uint32_t torques_received = 0;
   odrive::Torques torques;           ///< latest Get_Torques (zero until one arrives)
   std::uint32_t error_reports = 0;
