@@ -28,8 +28,7 @@ using namespace vsa;
 using odrive::Cmd;
 
 constexpr std::uint32_t kKnownHealth = kHealthFeedbackStale | kHealthFeedbackLost | kHealthDriveFault |
-                                       kHealthDriveNotReady | kHealthBusError | kHealthTxOverrun |
-                                       kHealthReadingsSkipped;
+                                       kHealthDriveNotReady | kHealthBusError | kHealthTxOverrun;
 
 bool Finite(const AxisFeedback& a) { return std::isfinite(a.position_rad) && std::isfinite(a.velocity_rad_per_s); }
 

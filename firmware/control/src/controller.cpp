@@ -203,7 +203,7 @@ std::uint32_t Controller::PlausibilityFaults(const Feedback& fb, const FeedbackC
   PlausibilityInput in;
   in.period_s = period_s;
   in.fresh = check.fresh;
-  in.skipped = (fb.health & kHealthReadingsSkipped) != 0;
+  in.skipped = fb.readings_skipped;
   in.utime = fb.utime;
   const AxisFeedback* axes[3] = {&fb.motor1, &fb.motor2, &fb.link};
   for (int i = 0; i < 3; ++i) {

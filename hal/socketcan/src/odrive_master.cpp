@@ -436,6 +436,7 @@ void OdriveMaster::Fill(std::uint64_t now_us, Feedback* fb) {
   AxisFeedback* axes[kCanNodeCount] = {&fb->motor1, &fb->motor2, &fb->link};
   std::uint32_t health = 0;
   std::uint64_t measured_us = 0;
+  fb->readings_skipped = false;
   for (int i = 0; i < kCanNodeCount; ++i) {
     CanNodeView& n = nodes_[i];
     axes[i]->position_rad = static_cast<double>(n.estimate.pos_rev) * kTwoPi;
@@ -449,7 +450,7 @@ void OdriveMaster::Fill(std::uint64_t now_us, Feedback* fb) {
       // A drive sends its estimates at a fixed rate, the control rate: more than one since the
       // last cycle and the one used is not the next after the last (this side was late). The
       // first cycle (after the bring-up's) has no last one.
-      health |= kHealthReadingsSkipped;
+      fb->readings_skipped = true;
     }
     n.estimates_at_fill = n.estimates;
     const double timeout_s = config_.master.heartbeat_timeout_s;

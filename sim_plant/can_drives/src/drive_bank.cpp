@@ -210,20 +210,33 @@ void DriveBank::OnFrame(const CanFrame& frame, std::uint64_t now_us, DriveFrames
 void DriveBank::Advance(std::uint64_t now_us, DriveFrames* out) {
   last_now_us_ = now_us;
   if (timing_ == DriveTiming::kRealTime) {
-    int ticks = 0;
-    while (now_us >= next_tick_us_) {
-      if (ticks == kMaxCatchUpTicks) {
-        stats_.late_ticks += (now_us - next_tick_us_) / step_us_ + 1;
-        next_tick_us_ = now_us + step_us_;
-        break;
-      }
-      StepPlant(step_s_);
-      ++ticks;
-      next_tick_us_ += step_us_;
-    }
     bool due[kNodes][kKinds];
+    // A drive samples its encoder when it sends the estimate: each one that falls due goes out
+    // with the step that reached its time, never the same state twice. A catch-up sends those
+    // of its last two steps (a drive's burst to a late reader, cut to what one send holds): the
+    // reader finds more than one and knows it skipped some.
+    const std::uint64_t behind = now_us >= next_tick_us_ ? (now_us - next_tick_us_) / step_us_ + 1 : 0;
+    const int steps = static_cast<int>(std::min<std::uint64_t>(behind, kMaxCatchUpTicks));
+    if (behind > static_cast<std::uint64_t>(kMaxCatchUpTicks)) stats_.late_ticks += behind - kMaxCatchUpTicks;
+    for (int step = 0; step < steps; ++step) {
+      StepPlant(step_s_);
+      const std::uint64_t tick_us = next_tick_us_;
+      next_tick_us_ += step_us_;
+      bool any = false;
+      for (int i = 0; i < kNodes; ++i) {
+        for (int k = 0; k < kKinds; ++k) due[i][k] = false;
+        Cyclic& c = cyclic_[i][kEstimates];
+        if (c.period_us == 0 || tick_us < c.next_us) continue;
+        c.next_us = NextDue(c.next_us, c.period_us, tick_us);
+        due[i][kEstimates] = step >= steps - 2;
+        any = any || due[i][kEstimates];
+      }
+      if (any) PushCyclic(due, out);
+    }
+    if (behind > static_cast<std::uint64_t>(kMaxCatchUpTicks)) next_tick_us_ = now_us + step_us_;
     for (int i = 0; i < kNodes; ++i) {
-      for (int k = 0; k < kKinds; ++k) {
+      due[i][kEstimates] = false;
+      for (int k = kEstimates + 1; k < kKinds; ++k) {
         Cyclic& c = cyclic_[i][k];
         due[i][k] = c.period_us != 0 && now_us >= c.next_us;
         if (due[i][k]) c.next_us = NextDue(c.next_us, c.period_us, now_us);
@@ -249,7 +262,8 @@ std::uint64_t DriveBank::NextDeadlineUs() const {
   if (timing_ == DriveTiming::kRealTime) {
     if (next_tick_us_ < next) next = next_tick_us_;
     for (const auto& node : cyclic_) {
-      for (const Cyclic& c : node) {
+      for (int k = kEstimates + 1; k < kKinds; ++k) {  // the estimates go out with the steps
+        const Cyclic& c = node[k];
         if (c.period_us != 0 && c.next_us < next) next = c.next_us;
       }
     }

@@ -147,7 +147,7 @@ TEST_F(DriveBankTest, RealTimeCatchUpIsBoundedAndCounted) {
   dut.Advance(now_us_, &out);
   EXPECT_EQ(plant_.steps, 50);
   EXPECT_GT(dut.stats().late_ticks, 100u);
-  EXPECT_EQ(Count(out, odrive::Cmd::kGetEncoderEstimates), 3);  // the latest only
+  EXPECT_EQ(Count(out, odrive::Cmd::kGetEncoderEstimates), 6);  // those of the last two steps: a reader sees it skipped
 }
 
 TEST_F(DriveBankTest, SilentNodesNeitherHearNorSpeak) {

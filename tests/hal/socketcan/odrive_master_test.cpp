@@ -443,24 +443,25 @@ TEST_F(OdriveMasterTest, DrivesThatStopAnsweringAreStaleAtOnceAndLostAfterTheTim
 }
 
 // Real-time drives send an estimate every control period: a cycle that comes late finds two or
-// more, and the one it uses is not the next after the last (kHealthReadingsSkipped: the encoder
-// innovation is not judged across it); the next cycle on time is clean again.
+// more, and the one it uses is not the next after the last (readings_skipped: the encoder
+// innovation is not judged across it), with no health bit (the drives are sound); the next cycle
+// on time is clean again.
 TEST(OdriveMasterReadingsTest, ALateCycleThatFindsTwoEstimatesSaysItSkippedOne) {
   InProcessBus bus(testing_can::TorqueModeBus(), DriveTiming::kRealTime, 0.001);
   ASSERT_EQ(bus.BringUp(), Status::kDone) << bus.master.bringup_failure();
   Feedback fb;
   for (int i = 0; i < 5; ++i) fb = bus.Cycle(Enabled());
-  EXPECT_EQ(fb.health & (kHealthReadingsSkipped | kHealthFeedbackStale), 0u);
+  EXPECT_FALSE(fb.readings_skipped);
   OdriveMaster::Frames frames;
   bus.master.Command(Enabled(), bus.now_us, &frames);
   bus.ToDrives(frames);
   bus.Pass(1000);
   bus.Pass(1000);  // the master was late by a period: two estimates of each drive wait
   bus.master.Fill(bus.now_us, &fb);
-  EXPECT_NE(fb.health & kHealthReadingsSkipped, 0u);
-  EXPECT_EQ(fb.health & kHealthFeedbackStale, 0u);  // what it has is fresh
+  EXPECT_TRUE(fb.readings_skipped);
+  EXPECT_EQ(fb.health, 0u);  // what it has is fresh
   fb = bus.Cycle(Enabled());
-  EXPECT_EQ(fb.health & kHealthReadingsSkipped, 0u);
+  EXPECT_FALSE(fb.readings_skipped);
 }
 
 TEST_F(OdriveMasterTest, AnAxisErrorIsReportedWithTheDrivesOwnBits) {

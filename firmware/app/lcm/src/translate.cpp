@@ -65,7 +65,6 @@ static_assert(Same(telemetry_t::HEALTH_DRIVE_FAULT, kHealthDriveFault));
 static_assert(Same(telemetry_t::HEALTH_DRIVE_NOT_READY, kHealthDriveNotReady));
 static_assert(Same(telemetry_t::HEALTH_BUS_ERROR, kHealthBusError));
 static_assert(Same(telemetry_t::HEALTH_TX_OVERRUN, kHealthTxOverrun));
-static_assert(Same(telemetry_t::HEALTH_READINGS_SKIPPED, kHealthReadingsSkipped));
 static_assert(Same(event_t::KIND_FAULTS, Int(EventKind::kFaults)));
 static_assert(Same(event_t::KIND_COMMAND, Int(EventKind::kCommand)));
 static_assert(Same(event_t::KIND_LINK_REFUSAL, Int(EventKind::kLinkRefusal)));

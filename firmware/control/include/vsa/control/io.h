@@ -22,9 +22,6 @@ enum HealthBit : std::uint32_t {
   kHealthDriveNotReady = 1u << 3,  ///< a drive is not in closed-loop control
   kHealthBusError = 1u << 4,       ///< bus-off, error frames, socket errors
   kHealthTxOverrun = 1u << 5,      ///< a command could not be sent this cycle
-  /// A drive sent more than one reading since the last cycle (this side was late): the reading
-  /// used is not the next after the last one, so the two are not one period apart.
-  kHealthReadingsSkipped = 1u << 6,
 };
 
 /// What the world reports once a cycle: the same struct whatever the backend.
@@ -39,6 +36,10 @@ struct Feedback {
   std::uint32_t health = 0;       ///< HealthBit flags
   std::uint32_t drive_error[3] = {0, 0, 0};  ///< each node's own error bits (motor1, motor2, link)
   std::uint32_t frames_ignored = 0;  ///< malformed / unknown input the backend dropped (cumulative)
+  /// A drive sent more than one reading since the last cycle (this side was late): the readings
+  /// used are not the next after the last ones, so not one period apart. Not a health problem of
+  /// the drives (no HealthBit): what the plausibility monitor must not difference across.
+  bool readings_skipped = false;
 };
 
 /// How motor 2's drive is run (control.roller_servo).

@@ -55,7 +55,7 @@ struct PlausibilityLimits {
 struct PlausibilityInput {
   double period_s = 0.0;         ///< this cycle's period (the core's clock advances by it)
   bool fresh = false;            ///< a new reading (FeedbackMonitor's judgement)
-  bool skipped = false;          ///< not the next reading after the last (kHealthReadingsSkipped)
+  bool skipped = false;          ///< not the next reading after the last (Feedback::readings_skipped)
   std::uint64_t utime = 0;       ///< the reading's own time [us]
   double q_rad[3] = {0, 0, 0};   ///< raw readings (zeros do not matter here)
   double dq_rad_per_s[3] = {0, 0, 0};
