@@ -26,11 +26,14 @@ grep -q '^  encoder_offset_seed: 0' "$log/sim.yaml" || { echo "cross_lockstep: n
 plant_pid=$!
 # The firmware waits for the plant (--start-timeout) and gives each lockstep answer 2 s: the
 # emulator is slow, and a loaded machine slower; the test asserts what happened, not how fast.
+# No mlockall: under qemu-user it locks the emulator's own translation buffers (800 MB here), not
+# the board's memory, which a runner with a memory limit may refuse or kill for.
 rc=0
-"$@" --config "$config" --lockstep --cycles "$cycles" --lockstep-timeout 2 --start-timeout 30 >"$log/firmware" 2>&1 || rc=$?
+"$@" --config "$config" --lockstep --cycles "$cycles" --lockstep-timeout 2 --start-timeout 30 --no-mlockall \
+  >"$log/firmware" 2>&1 || rc=$?
 cat "$log/firmware"
 fail() { echo "cross_lockstep: FAIL: $1; the plant said:"; cat "$log/plant"; exit 1; }
-[ "$rc" = 0 ] || fail "the firmware exited with $rc"
+[ "$rc" = 0 ] || fail "the firmware exited with $rc$([ "$rc" -gt 128 ] && echo " (signal $((rc - 128)))")"
 grep -q "stopped after $cycles cycles" "$log/firmware" || fail "not $cycles cycles"
 grep -q "faults 0x0" "$log/firmware" || fail "the firmware ended with a fault"
 echo "cross_lockstep: $cycles lockstep cycles of the board's firmware against the host's plant over LCM, no fault"
