@@ -33,7 +33,9 @@ rc=0
   >"$log/firmware" 2>&1 || rc=$?
 cat "$log/firmware"
 fail() { echo "cross_lockstep: FAIL: $1; the plant said:"; cat "$log/plant"; exit 1; }
-[ "$rc" = 0 ] || fail "the firmware exited with $rc$([ "$rc" -gt 128 ] && echo " (signal $((rc - 128)))")"
+killed=""
+[ "$rc" -le 128 ] || killed=" (killed by signal $((rc - 128)))"
+[ "$rc" = 0 ] || fail "the firmware exited with $rc$killed"
 grep -q "stopped after $cycles cycles" "$log/firmware" || fail "not $cycles cycles"
 grep -q "faults 0x0" "$log/firmware" || fail "the firmware ended with a fault"
 echo "cross_lockstep: $cycles lockstep cycles of the board's firmware against the host's plant over LCM, no fault"
