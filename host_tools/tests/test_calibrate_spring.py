@@ -18,6 +18,7 @@ import yaml
 
 from test_session_helpers import PY, require_private_netns
 from vsa_host import netns, spring_cal
+from vsa_host.actuator import ActuatorTimeout, CommandRefused, CommandResult
 from vsa_host.paths import BUILD, DEFAULT_CONFIG, ROOT
 
 PERTURBED = ROOT / "config" / "sim_plant_perturbed.yaml"
@@ -82,6 +83,31 @@ def test_a_table_that_cannot_be_made_writes_nothing(tmp_path):
     with pytest.raises(spring_cal.SpringCalError, match=r"the identified table was not made: .*--stiffness-factor"):
         spring_cal.write_table(DEFAULT_CONFIG, spring_cal.Fit(3.0, 0.0, 0.001, 0.002, 28, True), out)
     assert list(tmp_path.iterdir()) == []  # neither the file nor a temporary one
+
+
+class _Drives:
+    def __init__(self):
+        self.disabled = 0
+
+    def disable(self):
+        self.disabled += 1
+
+
+@pytest.mark.parametrize("ending", [
+    spring_cal.SpringCalError("a refusal"),
+    CommandRefused(CommandResult(sequence=7, mode="torque", fields={}, reason_name="invalid_in_state", answered=True)),
+    ActuatorTimeout("no answer", "the torque command"),
+    KeyboardInterrupt(),
+])
+def test_whatever_ends_the_procedure_early_turns_the_drives_off(ending):
+    drives = _Drives()
+    with pytest.raises(type(ending)):
+        with spring_cal.drives_off_on_failure(drives):
+            raise ending
+    assert drives.disabled == 1
+    with spring_cal.drives_off_on_failure(drives):
+        pass  # a procedure that ends well leaves them as it left them
+    assert drives.disabled == 1
 
 
 def test_the_parameters_and_the_command_line_are_checked():

@@ -28,6 +28,7 @@ Any refusal names what was wrong and writes nothing.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -369,101 +370,114 @@ def check_ready(t) -> None:
 
 def measure(a, config: Path, params: SpringCalParams, progress=None) -> tuple[list[Point], float]:
     """Runs the procedure on actuator A (vsa_host.Actuator): the averaged points and the firmware
-    time it took [s]. Leaves the actuator in hold at the last contact torque's deflection (on a
-    refusal: idle, the spring unloaded)."""
+    time it took [s]. Leaves the actuator in hold at the last contact torque's deflection (when
+    anything ends it early, a refusal or not: idle, the spring unloaded)."""
     from .limits import load
 
     params.check()
     lim = load(config)
     rec = _recorder(a)
     try:
-        t = a.telemetry(fresh=True)
-        check_ready(t)
-        t_start = t.utime
-        lo, hi = lim.x_r_min_m + params.x_r_margin_m, lim.x_r_max_m - params.x_r_margin_m
-        xs = [lo + (hi - lo) * i / (params.x_r_points - 1) for i in range(params.x_r_points)]
-        # The nominal spring at each position: its stiffness at delta = 0 (the command that puts the
-        # rollers there) and delta_max; the torque of each step from the nominal too.
-        at0 = evaluate(config, [(0.0, x) for x in xs])
-        steps = list(params.fractions)
-        ladder = steps + [steps[-1] * params.overshoot] + steps[::-1]
-        ev = evaluate(config, [(f * e["delta_max_rad"], x) for x, e in zip(xs, at0) for f in ladder])
-        contact = evaluate(config, [(params.contact_fraction * e["delta_max_rad"], x) for x, e in zip(xs, at0)])
-        a.enable()
-        if params.approach_rad is not None:  # to the stop in position mode, at the softest stiffness
-            lim.check_equilibrium(params.approach_rad)
-            a.position(params.approach_rad, lim.k_min_Nm_per_rad)
-            settle(a, rec, None, params, f"the approach to {params.approach_rad:g} rad",
-                   timeout_s=params.approach_timeout_s)
-        points: list[Point] = []
-        signs = [params.direction, -params.direction] if params.both_directions else [params.direction]
-        for sign in signs:
-            q_contact = None
-            for j, (x, e0) in enumerate(zip(xs, at0)):
-                k = min(max(e0["k_Nm_per_rad"], lim.k_min_Nm_per_rad), lim.k_max_Nm_per_rad)
-                tau_c = sign * contact[j]["tau_Nm"]
-                a.torque(tau_c, k)
-                if q_contact is None:  # meeting the stop: the link may travel up to max_approach_rad
-                    q_start = a.telemetry(fresh=True).q_l_rad
-                    window = settle(a, rec, q_start, params, f"the contact torque {tau_c:+.3f} N·m at x_r "
-                                    f"{x * 1e3:.1f} mm", bound_rad=params.max_approach_rad,
-                                    timeout_s=params.approach_timeout_s)
-                    q_contact = _stats(window)["q_l_rad"]
-                else:
-                    settle(a, rec, q_contact, params, f"the contact torque {tau_c:+.3f} N·m at x_r {x * 1e3:.1f} mm")
-                row = ev[j * len(ladder):(j + 1) * len(ladder)]
-                seen: dict[int, list[dict]] = {}
-                for i, (f, e) in enumerate(zip(ladder, row)):
-                    tau = sign * e["tau_Nm"]
-                    a.torque(tau, k)
-                    window = settle(a, rec, q_contact, params, f"{tau:+.3f} N·m at x_r {x * 1e3:.1f} mm")
-                    s = _stats(window)
-                    s["tau_commanded_Nm"] = tau
-                    # Noisy readings first: they make the drive's torque jitter too, so they are the cause to name.
-                    if s["noise_rad"] > params.max_noise_rad:
-                        raise SpringCalError(
-                            f"the readings at rest are too noisy: the deflection scatters by "
-                            f"{s['noise_rad'] * 1e3:.3f} mrad rms at {tau:+.3f} N·m, x_r {x * 1e3:.1f} mm, more than "
-                            f"the allowed {params.max_noise_rad * 1e3:.3f} mrad (--max-noise-rad)")
-                    off = abs(s["tau_reported_Nm"] - s["tau_Nm"])
-                    if s["reported"] and off > params.max_report_error_Nm + params.max_report_error * abs(s["tau_Nm"]):
-                        raise SpringCalError(
-                            f"motor 1's drive reports {-s['tau_reported_Nm']:+.3f} N·m where it was commanded "
-                            f"{-s['tau_Nm']:+.3f} N·m ({tau:+.3f} N·m on the link, x_r {x * 1e3:.1f} mm), more apart "
-                            f"than {params.max_report_error_Nm:g} N·m + {100 * params.max_report_error:g} %: it does not "
-                            "deliver the torque it is told (a current limit, a drive fault, a stale report)")
-                    if i != len(steps):  # the overshoot is only a way back down
-                        seen.setdefault(steps.index(f) if f in steps else -1, []).append(s)
-                    if progress:
-                        progress(f"x_r {s['x_r_m'] * 1e3:6.2f} mm  delta {s['delta_rad'] * 1e3:+8.3f} mrad  "
-                                 f"T {s['tau_Nm']:+8.4f} N·m  (commanded {-tau:+.3f})")
-                for level, pair in sorted(seen.items()):
-                    if level < 0 or len(pair) != 2:
-                        continue
-                    below, above = pair
-                    points.append(Point(
-                        delta_rad=0.5 * (below["delta_rad"] + above["delta_rad"]),
-                        x_r_m=0.5 * (below["x_r_m"] + above["x_r_m"]),
-                        tau_Nm=0.5 * (below["tau_Nm"] + above["tau_Nm"]),
-                        tau_commanded_Nm=below["tau_commanded_Nm"],
-                        q_l_rad=0.5 * (below["q_l_rad"] + above["q_l_rad"]),
-                        noise_rad=max(below["noise_rad"], above["noise_rad"]),
-                        spread_Nm=abs(below["tau_Nm"] - above["tau_Nm"]),
-                        tau_reported_Nm=0.5 * (below["tau_reported_Nm"] + above["tau_reported_Nm"])))
-                a.torque(tau_c, k)  # back to the contact torque before the roller moves
-                settle(a, rec, q_contact, params, f"the contact torque {tau_c:+.3f} N·m at x_r {x * 1e3:.1f} mm")
-        a.hold()
-        samples = _samples(rec, a)
-        took = (samples[-1].utime - t_start) / 1e6 if samples else 0.0
-        return points, took
-    except SpringCalError:
-        try:  # drives off: the spring unloads, nothing stays pressed against the stop
-            a.disable()
-        except Exception:  # noqa: BLE001 - the refusal says what matters
-            pass
-        raise
+        with drives_off_on_failure(a):
+            return _measure(a, rec, config, lim, params, progress)
     finally:
         rec.close()
+
+
+@contextlib.contextmanager
+def drives_off_on_failure(a):
+    """Whatever ends the procedure early (a refusal, a command the firmware refused, a timeout, a
+    fault, Ctrl-C) turns the drives off: the spring unloads, nothing stays pressed against the stop."""
+    try:
+        yield
+    except BaseException:
+        try:
+            a.disable()
+        except Exception:  # noqa: BLE001 - what ended the procedure is what matters
+            pass
+        raise
+
+
+def _measure(a, rec: lcm_util.Recorder, config: Path, lim, params: SpringCalParams, progress) -> tuple[list[Point], float]:
+    t = a.telemetry(fresh=True)
+    check_ready(t)
+    t_start = t.utime
+    lo, hi = lim.x_r_min_m + params.x_r_margin_m, lim.x_r_max_m - params.x_r_margin_m
+    xs = [lo + (hi - lo) * i / (params.x_r_points - 1) for i in range(params.x_r_points)]
+    # The nominal spring at each position: its stiffness at delta = 0 (the command that puts the
+    # rollers there) and delta_max; the torque of each step from the nominal too.
+    at0 = evaluate(config, [(0.0, x) for x in xs])
+    steps = list(params.fractions)
+    ladder = steps + [steps[-1] * params.overshoot] + steps[::-1]
+    ev = evaluate(config, [(f * e["delta_max_rad"], x) for x, e in zip(xs, at0) for f in ladder])
+    contact = evaluate(config, [(params.contact_fraction * e["delta_max_rad"], x) for x, e in zip(xs, at0)])
+    a.enable()
+    if params.approach_rad is not None:  # to the stop in position mode, at the softest stiffness
+        lim.check_equilibrium(params.approach_rad)
+        a.position(params.approach_rad, lim.k_min_Nm_per_rad)
+        settle(a, rec, None, params, f"the approach to {params.approach_rad:g} rad",
+               timeout_s=params.approach_timeout_s)
+    points: list[Point] = []
+    signs = [params.direction, -params.direction] if params.both_directions else [params.direction]
+    for sign in signs:
+        q_contact = None
+        for j, (x, e0) in enumerate(zip(xs, at0)):
+            k = min(max(e0["k_Nm_per_rad"], lim.k_min_Nm_per_rad), lim.k_max_Nm_per_rad)
+            tau_c = sign * contact[j]["tau_Nm"]
+            a.torque(tau_c, k)
+            if q_contact is None:  # meeting the stop: the link may travel up to max_approach_rad
+                q_start = a.telemetry(fresh=True).q_l_rad
+                window = settle(a, rec, q_start, params, f"the contact torque {tau_c:+.3f} N·m at x_r "
+                                f"{x * 1e3:.1f} mm", bound_rad=params.max_approach_rad,
+                                timeout_s=params.approach_timeout_s)
+                q_contact = _stats(window)["q_l_rad"]
+            else:
+                settle(a, rec, q_contact, params, f"the contact torque {tau_c:+.3f} N·m at x_r {x * 1e3:.1f} mm")
+            row = ev[j * len(ladder):(j + 1) * len(ladder)]
+            seen: dict[int, list[dict]] = {}
+            for i, (f, e) in enumerate(zip(ladder, row)):
+                tau = sign * e["tau_Nm"]
+                a.torque(tau, k)
+                window = settle(a, rec, q_contact, params, f"{tau:+.3f} N·m at x_r {x * 1e3:.1f} mm")
+                s = _stats(window)
+                s["tau_commanded_Nm"] = tau
+                # Noisy readings first: they make the drive's torque jitter too, so they are the cause to name.
+                if s["noise_rad"] > params.max_noise_rad:
+                    raise SpringCalError(
+                        f"the readings at rest are too noisy: the deflection scatters by "
+                        f"{s['noise_rad'] * 1e3:.3f} mrad rms at {tau:+.3f} N·m, x_r {x * 1e3:.1f} mm, more than "
+                        f"the allowed {params.max_noise_rad * 1e3:.3f} mrad (--max-noise-rad)")
+                off = abs(s["tau_reported_Nm"] - s["tau_Nm"])
+                if s["reported"] and off > params.max_report_error_Nm + params.max_report_error * abs(s["tau_Nm"]):
+                    raise SpringCalError(
+                        f"motor 1's drive reports {-s['tau_reported_Nm']:+.3f} N·m where it was commanded "
+                        f"{-s['tau_Nm']:+.3f} N·m ({tau:+.3f} N·m on the link, x_r {x * 1e3:.1f} mm), more apart "
+                        f"than {params.max_report_error_Nm:g} N·m + {100 * params.max_report_error:g} %: it does not "
+                        "deliver the torque it is told (a current limit, a drive fault, a stale report)")
+                if i != len(steps):  # the overshoot is only a way back down
+                    seen.setdefault(steps.index(f) if f in steps else -1, []).append(s)
+                if progress:
+                    progress(f"x_r {s['x_r_m'] * 1e3:6.2f} mm  delta {s['delta_rad'] * 1e3:+8.3f} mrad  "
+                             f"T {s['tau_Nm']:+8.4f} N·m  (commanded {-tau:+.3f})")
+            for level, pair in sorted(seen.items()):
+                if level < 0 or len(pair) != 2:
+                    continue
+                below, above = pair
+                points.append(Point(
+                    delta_rad=0.5 * (below["delta_rad"] + above["delta_rad"]),
+                    x_r_m=0.5 * (below["x_r_m"] + above["x_r_m"]),
+                    tau_Nm=0.5 * (below["tau_Nm"] + above["tau_Nm"]),
+                    tau_commanded_Nm=below["tau_commanded_Nm"],
+                    q_l_rad=0.5 * (below["q_l_rad"] + above["q_l_rad"]),
+                    noise_rad=max(below["noise_rad"], above["noise_rad"]),
+                    spread_Nm=abs(below["tau_Nm"] - above["tau_Nm"]),
+                    tau_reported_Nm=0.5 * (below["tau_reported_Nm"] + above["tau_reported_Nm"])))
+            a.torque(tau_c, k)  # back to the contact torque before the roller moves
+            settle(a, rec, q_contact, params, f"the contact torque {tau_c:+.3f} N·m at x_r {x * 1e3:.1f} mm")
+    a.hold()
+    samples = _samples(rec, a)
+    took = (samples[-1].utime - t_start) / 1e6 if samples else 0.0
+    return points, took
 
 
 # ---------------------------------------------------------------- the identified table
