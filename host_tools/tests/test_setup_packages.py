@@ -109,6 +109,9 @@ PROGRAMS = {
     "aarch64-linux-gnu-g++": "g++-aarch64-linux-gnu",
     "aarch64-linux-gnu-gcc": "gcc-aarch64-linux-gnu",
     "qemu-aarch64-static": "qemu-user-static",
+    "qemu-system-aarch64": "qemu-system-arm",
+    "qemu-img": "qemu-utils",
+    "mke2fs": "e2fsprogs",
     "debootstrap": "debootstrap",
     "wget": "wget",
     "gpgv": "gpgv",
@@ -567,6 +570,7 @@ def test_the_vm_init_runs_busybox_applets_and_listed_host_programs():
 # Sources whose programs only the board's tiers run (host_tools/vsa reads host_tools/cross/apt-packages.txt
 # only with VSA_BOARD=aarch64: the cross and deploy tiers); all else runs with VSA_SKIP_CROSS=1 too.
 BOARD_ONLY_SOURCES = ("host_tools/cross/", "host_tools/vsa_host/test_board.py",
+                      "host_tools/vsa_host/board_vm.py", "host_tools/tests/test_board_vm.py",
                       "host_tools/vsa_host/board_systemctl.py",  # runs on the board, with the board's programs
                       "tests/deploy/", "tests/integration/cross_lockstep.sh",
                       "cmake/toolchains/aarch64-linux-gnu.cmake")
