@@ -70,6 +70,7 @@ void ControlLoop::Snapshot(std::uint64_t now_us) {
     faults_ = status.faults;
   }
   stats_.commands_dropped = queues_.commands_dropped.load(std::memory_order_relaxed);
+  stats_.events_dropped = events_not_published_ + queues_.refusal_events_dropped.load(std::memory_order_relaxed);
   stats_.commands_signed = queues_.commands_signed;
   const auto refused = [this](lcm_bridge::LinkRefusal why) {
     return queues_.link_refused[static_cast<std::size_t>(why)].load(std::memory_order_relaxed);
@@ -106,7 +107,7 @@ void ControlLoop::PushEvent(lcm_bridge::EventKind kind, const ActuatorCommand* c
     event.command_mode = command->mode;
     event.command_reason = reason;
   }
-  if (!queues_.events.TryPush(event)) ++stats_.events_dropped;
+  if (!queues_.events.TryPush(event)) ++events_not_published_;
   queues_.publisher_bell.Ring();
 }
 
@@ -122,7 +123,7 @@ void ControlLoop::PushLinkRefusal(const lcm_bridge::LinkRefusalNote& note, std::
   event.command_sequence = note.command_sequence;
   event.command_mode = note.command_mode;
   event.link_refusal = note.why;
-  if (!queues_.events.TryPush(event)) ++stats_.events_dropped;
+  if (!queues_.events.TryPush(event)) ++events_not_published_;
   queues_.publisher_bell.Ring();
 }
 

@@ -95,7 +95,9 @@ void CommandReceiver::OnCommand(const lcm::ReceiveBuffer* buffer, const std::str
       note.command_sequence = as_received.sequence;
       note.command_mode = as_received.mode;
     }
-    queues_.link_refusals.TryPush(note);  // full: the count above stays exact
+    // Full (a burst faster than the loop publishes them): the event is lost, counted as dropped;
+    // the count above stays exact.
+    if (!queues_.link_refusals.TryPush(note)) queues_.refusal_events_dropped.fetch_add(1, std::memory_order_relaxed);
     return;
   }
   received_.fetch_add(1, std::memory_order_relaxed);

@@ -25,6 +25,7 @@ struct AppQueues {
   rt::SpscRing<lcm_bridge::Event, 256> events;
   rt::Doorbell publisher_bell;                  ///< rung after pushing telemetry or events
   std::atomic<std::uint64_t> commands_dropped{0};       ///< the command ring was full
+  std::atomic<std::uint64_t> refusal_events_dropped{0}; ///< the link-refusal ring was full: an event lost
   /// The command receiver's refusals by lcm_bridge::LinkRefusal (index 0 unused).
   std::array<std::atomic<std::uint64_t>, lcm_bridge::kLinkRefusalCount> link_refused{};
   LoopHeartbeat heartbeat;  ///< the control thread's cycle count and faults, for the service watchdog

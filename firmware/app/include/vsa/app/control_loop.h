@@ -64,6 +64,7 @@ class ControlLoop {
   lcm_bridge::LoopStats stats_;
   std::uint64_t cycles_ = 0;
   std::uint32_t faults_ = 0;  // as of the last cycle, for fault events
+  std::uint64_t events_not_published_ = 0;  // the event ring was full (stats_.events_dropped adds the refusals')
   // This cycle's commands and what the controller said, published after the cycle's Update.
   struct Submitted {
     ActuatorCommand command;

@@ -22,7 +22,7 @@ struct LoopStats {
   std::uint64_t overruns = 0;           ///< deadlines missed (the loop rides through)
   std::uint64_t telemetry_dropped = 0;  ///< samples lost because the publisher fell behind
   std::uint64_t commands_dropped = 0;   ///< commands lost because the queue was full
-  std::uint64_t events_dropped = 0;     ///< events lost because the publisher fell behind
+  std::uint64_t events_dropped = 0;     ///< events lost because the publisher (or the loop, for refusals) fell behind
   // The command receiver's refusals (LinkRefusal), counted before the controller sees anything.
   bool commands_signed = false;             ///< a command key is configured: only signed commands pass
   std::uint64_t commands_undecodable = 0;   ///< not an actuator_command_t
