@@ -59,11 +59,16 @@ std::uint32_t PlausibilityMonitor::Update(const PlausibilityInput& in) {
   }
   // The first reading only starts the history: a sensor's start-up (a latency line filled with
   // its first sample) must not set the baseline of the reading age.
+  const bool after_stall = holdoff_s_ > 0.0;
   std::uint32_t faults = have_reading_ && clock_comparable_ ? CheckAge(in) : 0u;
+  if (after_stall) {
+    // The readings queued while the loop did not run come late by what it stalled: not judged.
+    age_over_s_ = 0.0;
+    faults = 0;
+  }
   const double gap_s = in.utime > last_utime_ ? static_cast<double>(in.utime - last_utime_) * 1e-6 : 0.0;
   const bool consecutive = have_reading_ && was_fresh && !in.skipped && in.period_s <= max_gap_s &&
                            (!clock_comparable_ || gap_s <= max_gap_s);
-  const bool after_stall = holdoff_s_ > 0.0;
   if (have_reading_) {
     for (int i = 0; i < 3; ++i) unchanged_s_[i] = in.q_rad[i] == last_q_[i] ? unchanged_s_[i] + in.period_s : 0.0;
   }
